@@ -1,0 +1,819 @@
+//! The cycle-level model of the shadelsi shading LSI: command FIFO, decoder, the four-adder
+//! forward-difference array, the output stage (power table, combine, round, saturate) and the
+//! pixel writer (depth test, frame-buffer write). One [`Chip::step`] is one clock.
+//!
+//! Every width, format, opcode and mode comes from a [`shadelsi_spec::Spec`]. The model knows
+//! nothing of files or trace formats: it hands a per-clock snapshot of its signals to an optional
+//! [`Probe`]. With [`NoProbe`] the clock loop has no allocation, no dynamic dispatch and no
+//! formatting.
+//!
+//! This crate must not depend on the scene, setup, reference, trace or CLI crates.
+
+use shadelsi_spec::{
+    bits_for, mask, sext, Mode, RegId, Spec, CHANNELS, MAX_MODES, MAX_PHASES, REGS_PER_CHANNEL,
+};
+
+mod signals;
+pub use signals::{Signal, SignalId};
+
+/// Registers in the array's register file (two channels of f, D1, D2, D3).
+pub const NREGS: usize = CHANNELS * REGS_PER_CHANNEL;
+
+
+/// Error flags in the status register (sticky, host-readable).
+pub mod err {
+    /// A header word with an opcode the spec does not define. The word is dropped.
+    pub const OPCODE: u32 = 1 << 0;
+    /// The stream ended (eos asserted) in the middle of a command. The command is dropped.
+    pub const TRUNCATED: u32 = 1 << 1;
+    /// A MODE command with a code the mode table does not define. The mode is unchanged.
+    pub const MODE: u32 = 1 << 2;
+    /// A SPAN with a pixel count of 0 or above `frame.max_span`. The span is dropped.
+    pub const SPAN: u32 = 1 << 3;
+    /// A pixel outside the frame set by FRAME, or a FRAME larger than the frame-buffer memory.
+    /// The write is dropped.
+    pub const ADDR: u32 = 1 << 4;
+    /// Number of flag bits.
+    pub const BITS: u32 = 5;
+    /// Human names, by bit.
+    pub const NAMES: [&str; BITS as usize] = ["opcode", "truncated", "mode", "span", "addr"];
+}
+
+/// What the host drives onto the command bus in one clock.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct BusIn {
+    /// A word is presented.
+    pub valid: bool,
+    /// The word (low `bus.width` bits are used).
+    pub data: u64,
+    /// End of stream: no more words will come.
+    pub eos: bool,
+}
+
+/// Receives one snapshot per clock. `values` is indexed like [`Chip::signals`].
+pub trait Probe {
+    /// False for a probe that ignores snapshots; the model then builds none.
+    const ENABLED: bool = true;
+    fn clock(&mut self, clock: u64, values: &[u64]);
+}
+
+/// The default probe: no snapshot is ever built.
+#[derive(Debug, Default, Clone, Copy)]
+pub struct NoProbe;
+impl Probe for NoProbe {
+    const ENABLED: bool = false;
+    #[inline(always)]
+    fn clock(&mut self, _: u64, _: &[u64]) {}
+}
+
+/// Counters the chip keeps (readable by the host).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Counters {
+    /// Clocks simulated.
+    pub clocks: u64,
+    /// Pixels shaded by the array (frame-buffer write attempts).
+    pub pixels: u64,
+    /// Pixels that passed the depth test and were written.
+    pub pixels_written: u64,
+    /// Pixels that failed the depth test.
+    pub depth_fail: u64,
+    /// Clocks the array was stepping a span.
+    pub busy_clocks: u64,
+    /// Clocks the array had no span while the command stream had not ended.
+    pub stall_clocks: u64,
+    /// Clocks the array had no span after the stream ended (drain and tail).
+    pub idle_clocks: u64,
+    /// Clocks the host held a word the FIFO could not take (back-pressure).
+    pub bus_wait_clocks: u64,
+    /// Words accepted from the bus.
+    pub words: u64,
+    /// Spans started by the array.
+    pub spans: u64,
+}
+
+/// The status register.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Status {
+    /// Sticky error flags (see [`err`]).
+    pub errors: u32,
+    /// The first error: its flag, the index of the word that caused it, and the clock.
+    pub first_error: Option<(u32, u64, u64)>,
+}
+
+impl Status {
+    /// A readable description of the flags.
+    pub fn describe(&self) -> String {
+        let names: Vec<&str> = (0..err::BITS)
+            .filter(|b| self.errors & (1 << b) != 0)
+            .map(|b| err::NAMES[b as usize])
+            .collect();
+        match self.first_error {
+            Some((flag, word, clock)) => format!(
+                "error flags [{}]; first: {} at command word {} (clock {})",
+                names.join(", "),
+                err::NAMES[flag.trailing_zeros() as usize],
+                word,
+                clock
+            ),
+            None => "no errors".to_string(),
+        }
+    }
+}
+
+/// A mode compiled for the hot loop.
+#[derive(Debug, Clone, Copy, Default)]
+struct CMode {
+    defined: bool,
+    phases: u8,
+    nadd: [u8; MAX_PHASES],
+    add: [[(u8, u8); 4]; MAX_PHASES],
+    specular: bool,
+}
+
+/// Where a data word of a multi-word command goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Target {
+    Reg(u8),
+    Z,
+    Dz,
+    Count,
+}
+
+/// One data word of a command: its target and the bit offset of this word within the value.
+#[derive(Debug, Clone, Copy)]
+struct Field {
+    target: Target,
+    shift: u32,
+    last: bool,
+}
+
+/// A bank of registers: the array's active bank, and the pending bank the decoder fills.
+#[derive(Debug, Clone, Copy, Default)]
+struct Bank {
+    regs: [i64; NREGS],
+    z: i64,
+    dz: i64,
+    x: u32,
+    y: u32,
+    count: u32,
+    mode: u8,
+    ambient: u32,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Stage2 {
+    valid: bool,
+    x: u32,
+    y: u32,
+    z: i64,
+    fd: i64,
+    fs: i64,
+    specular: bool,
+    ambient: u32,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Stage3 {
+    valid: bool,
+    x: u32,
+    y: u32,
+    zq: u32,
+    pix: u8,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+enum Dec {
+    #[default]
+    Idle,
+    /// Collecting the data words of a command: which schedule, and the next field index.
+    Span { mode: u8, next: u16 },
+    Tri { mode: u8, next: u16 },
+}
+
+/// Combinational values of the last clock, kept for the probe.
+#[derive(Debug, Clone, Copy, Default)]
+struct Comb {
+    bus: BusIn,
+    ready: bool,
+    pop: bool,
+    idx: u32,
+    spec: u32,
+    pix: u8,
+    pass: bool,
+}
+
+/// The chip and its frame-buffer memory.
+pub struct Chip {
+    spec: Spec,
+    modes: Vec<Mode>,
+    cmodes: [CMode; MAX_MODES],
+    reg_sh: [u32; NREGS],
+    z_sh: u32,
+    bus_mask: u64,
+    op_shift: u32,
+    op_mask: u64,
+    mode_mask: u64,
+    coord_mask: u64,
+    coord_bits: u32,
+    count_mask: u64,
+    max_span: u32,
+    fd_shift: u32,
+    fs_shift: u32,
+    table_max: i64,
+    table_shift: u32,
+    half: u32,
+    out_shift: u32,
+    pix_max: u32,
+    tap_max: i64,
+    z_shift: u32,
+    zq_max: i64,
+    table_entry_mask: u64,
+    table_index_bits: u32,
+    // Decoder schedules per mode code.
+    span_sched: [Vec<Field>; MAX_MODES],
+    tri_sched: [Vec<Field>; MAX_MODES],
+    // State.
+    fifo: Vec<u64>,
+    fifo_head: usize,
+    fifo_len: usize,
+    dec: Dec,
+    acc: u64,
+    pend: Bank,
+    pend_ready: bool,
+    act: Bank,
+    active: bool,
+    phase: u8,
+    s2: Stage2,
+    s3: Stage3,
+    table: Vec<u32>,
+    frame_w: u32,
+    frame_h: u32,
+    mem_w: u32,
+    mem_h: u32,
+    fb: Vec<u8>,
+    zbuf: Vec<u32>,
+    eos_seen: bool,
+    counters: Counters,
+    status: Status,
+    comb: Comb,
+    signals: Vec<Signal>,
+    snap: Vec<u64>,
+}
+
+impl Chip {
+    /// A chip built to `spec`, with frame-buffer memory of `mem_w` x `mem_h` pixels.
+    pub fn new(spec: &Spec, mem_w: u32, mem_h: u32) -> Chip {
+        let modes = spec.modes();
+        let mut cmodes = [CMode::default(); MAX_MODES];
+        let mut span_sched: [Vec<Field>; MAX_MODES] = Default::default();
+        let mut tri_sched: [Vec<Field>; MAX_MODES] = Default::default();
+        let bw = spec.bus.width;
+        let value_fields = |out: &mut Vec<Field>, target: Target, width: u32| {
+            let n = spec.words_for(width);
+            for k in 0..n {
+                out.push(Field {
+                    target,
+                    shift: k * bw,
+                    last: k + 1 == n,
+                });
+            }
+        };
+        for m in &modes {
+            let c = &mut cmodes[m.code as usize];
+            c.defined = true;
+            c.phases = m.phases.len() as u8;
+            c.specular = m.specular_table;
+            for (pi, p) in m.phases.iter().enumerate() {
+                c.nadd[pi] = p.len() as u8;
+                for (ai, (d, a)) in p.iter().enumerate() {
+                    c.add[pi][ai] = (d.flat() as u8, a.flat() as u8);
+                }
+            }
+            let ss = &mut span_sched[m.code as usize];
+            ss.push(Field {
+                target: Target::Count,
+                shift: 0,
+                last: true,
+            });
+            value_fields(ss, Target::Z, spec.depth.width);
+            for r in &m.span_regs {
+                value_fields(ss, Target::Reg(r.flat() as u8), spec.channel(r.chan).width);
+            }
+            let ts = &mut tri_sched[m.code as usize];
+            value_fields(ts, Target::Dz, spec.depth.width);
+            for r in &m.tri_regs {
+                value_fields(ts, Target::Reg(r.flat() as u8), spec.channel(r.chan).width);
+            }
+        }
+        let mut reg_sh = [0; NREGS];
+        for (i, sh) in reg_sh.iter_mut().enumerate() {
+            *sh = 64 - spec.channel(RegId::from_flat(i).chan).width;
+        }
+        let o = &spec.output;
+        let t = o.table_addr_bits;
+        let signals = signals::build(spec);
+        let n = signals.len();
+        Chip {
+            cmodes,
+            reg_sh,
+            z_sh: 64 - spec.depth.width,
+            bus_mask: mask(bw),
+            op_shift: bw - spec.bus.opcode_bits,
+            op_mask: mask(spec.bus.opcode_bits),
+            mode_mask: mask(spec.bus.mode_bits),
+            coord_mask: mask(spec.frame.coord_bits),
+            coord_bits: spec.frame.coord_bits,
+            count_mask: mask(spec.frame.count_bits),
+            max_span: spec.frame.max_span,
+            fd_shift: spec.channels.d.frac - o.frac,
+            fs_shift: spec.channels.s.frac - t - 1,
+            table_max: 1 << t,
+            table_shift: o.frac - o.table_frac,
+            half: if o.frac > 0 { 1 << (o.frac - 1) } else { 0 },
+            out_shift: o.frac,
+            pix_max: mask(o.pixel_bits) as u32,
+            tap_max: mask(o.pixel_bits + 1 + o.frac) as i64,
+            z_shift: spec.depth.frac - spec.depth.zbuf_bits,
+            zq_max: mask(spec.depth.zbuf_bits) as i64,
+            table_entry_mask: o.table_fixed().mask(),
+            table_index_bits: o.table_index_bits(),
+            span_sched,
+            tri_sched,
+            fifo: vec![0; spec.bus.fifo_depth as usize],
+            fifo_head: 0,
+            fifo_len: 0,
+            dec: Dec::Idle,
+            acc: 0,
+            pend: Bank::default(),
+            pend_ready: false,
+            act: Bank::default(),
+            active: false,
+            phase: 0,
+            s2: Stage2::default(),
+            s3: Stage3::default(),
+            table: vec![0; o.table_len()],
+            frame_w: mem_w,
+            frame_h: mem_h,
+            mem_w,
+            mem_h,
+            fb: vec![0; mem_w as usize * mem_h as usize],
+            zbuf: vec![0; mem_w as usize * mem_h as usize],
+            eos_seen: false,
+            counters: Counters::default(),
+            status: Status::default(),
+            comb: Comb::default(),
+            snap: vec![0; n],
+            signals,
+            modes,
+            spec: spec.clone(),
+        }
+    }
+
+    /// The spec this chip was built to.
+    pub fn spec(&self) -> &Spec {
+        &self.spec
+    }
+    /// The signals of the per-clock snapshot, in snapshot order.
+    pub fn signals(&self) -> &[Signal] {
+        &self.signals
+    }
+    pub fn counters(&self) -> &Counters {
+        &self.counters
+    }
+    pub fn status(&self) -> &Status {
+        &self.status
+    }
+    /// The frame buffer (row-major, `frame_size()` pixels wide).
+    pub fn frame_buffer(&self) -> &[u8] {
+        &self.fb
+    }
+    /// The z-buffer (row-major, same layout as the frame buffer).
+    pub fn z_buffer(&self) -> &[u32] {
+        &self.zbuf
+    }
+    /// The frame size set by the last FRAME command (the memory size before one).
+    pub fn frame_size(&self) -> (u32, u32) {
+        (self.frame_w, self.frame_h)
+    }
+    /// The power table as loaded.
+    pub fn power_table(&self) -> &[u32] {
+        &self.table
+    }
+    /// The resolved mode table.
+    pub fn modes(&self) -> &[Mode] {
+        &self.modes
+    }
+
+    /// True when the stream has ended and every stage has drained.
+    pub fn done(&self) -> bool {
+        self.eos_seen
+            && self.fifo_len == 0
+            && matches!(self.dec, Dec::Idle)
+            && !self.pend_ready
+            && !self.active
+            && !self.s2.valid
+            && !self.s3.valid
+    }
+
+    /// Advance one clock with no probe. Returns whether a presented word was accepted.
+    #[inline]
+    pub fn step(&mut self, bus: BusIn) -> bool {
+        self.step_inner(bus)
+    }
+
+    /// Advance one clock and hand the clock's snapshot to `probe`.
+    #[inline]
+    pub fn step_probed<P: Probe>(&mut self, bus: BusIn, probe: &mut P) -> bool {
+        if !P::ENABLED {
+            return self.step_inner(bus);
+        }
+        let clock = self.counters.clocks;
+        let mut snap = std::mem::take(&mut self.snap);
+        signals::capture_state(self, &mut snap);
+        let accepted = self.step_inner(bus);
+        signals::capture_comb(self, &mut snap);
+        probe.clock(clock, &snap);
+        self.snap = snap;
+        accepted
+    }
+
+    #[inline(always)]
+    fn flag(&mut self, f: u32) {
+        if self.status.first_error.is_none() {
+            self.status.first_error = Some((f, self.counters.words, self.counters.clocks));
+        }
+        self.status.errors |= f;
+    }
+
+    #[inline(always)]
+    fn drained(&self) -> bool {
+        !self.active && !self.pend_ready && !self.s2.valid && !self.s3.valid
+    }
+
+    #[inline(always)]
+    fn step_inner(&mut self, bus: BusIn) -> bool {
+        let pend_ready0 = self.pend_ready;
+        let drained0 = self.drained();
+
+        // Stage 3: pixel writer (depth test and frame-buffer write).
+        let mut pass = false;
+        if self.s3.valid {
+            let s = self.s3;
+            if s.x < self.frame_w && s.y < self.frame_h {
+                let a = s.y as usize * self.frame_w as usize + s.x as usize;
+                if s.zq >= self.zbuf[a] {
+                    self.zbuf[a] = s.zq;
+                    self.fb[a] = s.pix;
+                    self.counters.pixels_written += 1;
+                    pass = true;
+                } else {
+                    self.counters.depth_fail += 1;
+                }
+            } else {
+                self.flag(err::ADDR);
+            }
+        }
+
+        // Stage 2: output stage (power table, combine, round, saturate).
+        let mut idx = 0u32;
+        let mut specv = 0u32;
+        let mut pix = 0u8;
+        if self.s2.valid {
+            let s = self.s2;
+            let tap = if s.fd < 0 {
+                0
+            } else {
+                (s.fd >> self.fd_shift).min(self.tap_max)
+            };
+            if s.specular {
+                let t = ((s.fs >> self.fs_shift) + 1) >> 1;
+                idx = t.clamp(0, self.table_max) as u32;
+                specv = self.table[idx as usize];
+            }
+            let sum = s.ambient as i64 + tap + ((specv as i64) << self.table_shift);
+            pix = (((sum + self.half as i64) >> self.out_shift) as u32).min(self.pix_max) as u8;
+            let zq = (s.z >> self.z_shift).clamp(0, self.zq_max) as u32;
+            self.s3 = Stage3 {
+                valid: true,
+                x: s.x,
+                y: s.y,
+                zq,
+                pix,
+            };
+        } else {
+            self.s3.valid = false;
+        }
+
+        // Stage 1: the adder array and the span unit.
+        if self.active {
+            self.counters.busy_clocks += 1;
+            let m = self.cmodes[self.act.mode as usize];
+            let ph = self.phase as usize;
+            if ph == 0 {
+                self.s2 = Stage2 {
+                    valid: true,
+                    x: self.act.x,
+                    y: self.act.y,
+                    z: self.act.z,
+                    fd: self.act.regs[0],
+                    fs: self.act.regs[REGS_PER_CHANNEL],
+                    specular: m.specular,
+                    ambient: self.act.ambient,
+                };
+                self.counters.pixels += 1;
+            } else {
+                self.s2.valid = false;
+            }
+            // All adders read the old register values and write on the same edge.
+            let old = self.act.regs;
+            for a in 0..m.nadd[ph] as usize {
+                let (d, s) = m.add[ph][a];
+                let (d, s) = (d as usize, s as usize);
+                let sh = self.reg_sh[d];
+                self.act.regs[d] = (old[d].wrapping_add(old[s]) << sh) >> sh;
+            }
+            if ph + 1 == m.phases as usize {
+                self.phase = 0;
+                self.act.x = (self.act.x + 1) & self.coord_mask as u32;
+                self.act.z = (self.act.z.wrapping_add(self.act.dz) << self.z_sh) >> self.z_sh;
+                self.act.count -= 1;
+                if self.act.count == 0 {
+                    self.active = false;
+                }
+            } else {
+                self.phase += 1;
+            }
+        } else {
+            self.s2.valid = false;
+            if self.eos_seen && self.fifo_len == 0 && matches!(self.dec, Dec::Idle) {
+                self.counters.idle_clocks += 1;
+            } else {
+                self.counters.stall_clocks += 1;
+            }
+        }
+        // Span switch: the pending bank moves to the array on the edge where it frees up.
+        if !self.active && pend_ready0 {
+            self.act = self.pend;
+            self.active = true;
+            self.phase = 0;
+            self.pend_ready = false;
+            self.counters.spans += 1;
+        }
+
+        // Decoder: takes at most one word from the FIFO.
+        let mut pop = false;
+        if self.fifo_len > 0 {
+            let w = self.fifo[self.fifo_head];
+            pop = self.decode(w, pend_ready0, drained0);
+            if pop {
+                self.fifo_head += 1;
+                if self.fifo_head == self.fifo.len() {
+                    self.fifo_head = 0;
+                }
+                self.fifo_len -= 1;
+            }
+        } else if bus.eos && self.eos_seen && !matches!(self.dec, Dec::Idle) {
+            self.flag(err::TRUNCATED);
+            self.dec = Dec::Idle;
+            self.acc = 0;
+        }
+
+        // Bus: the FIFO takes a word when it has room, counting the word the decoder pops in
+        // the same clock (read and write in one clock, as a dual-ported FIFO does).
+        let ready = self.fifo_len + usize::from(pop) < self.fifo.len();
+        let accepted = bus.valid && ready;
+        if accepted {
+            let mut tail = self.fifo_head + self.fifo_len;
+            if tail >= self.fifo.len() {
+                tail -= self.fifo.len();
+            }
+            self.fifo[tail] = bus.data & self.bus_mask;
+            self.fifo_len += 1;
+            self.counters.words += 1;
+        } else if bus.valid {
+            self.counters.bus_wait_clocks += 1;
+        }
+        if bus.eos {
+            self.eos_seen = true;
+        }
+        self.counters.clocks += 1;
+        self.comb = Comb {
+            bus,
+            ready,
+            pop,
+            idx,
+            spec: specv,
+            pix,
+            pass,
+        };
+        accepted
+    }
+
+    /// Decode one word; returns whether it was consumed this clock.
+    #[inline(always)]
+    fn decode(&mut self, w: u64, pend_ready0: bool, drained0: bool) -> bool {
+        match self.dec {
+            Dec::Idle => {
+                let op = ((w >> self.op_shift) & self.op_mask) as u32;
+                let ops = &self.spec.opcodes;
+                if op == ops.span {
+                    if pend_ready0 {
+                        return false;
+                    }
+                    let y = (w >> self.coord_bits) & self.coord_mask;
+                    let x = w & self.coord_mask;
+                    self.pend.y = y as u32;
+                    self.pend.x = x as u32;
+                    self.dec = Dec::Span {
+                        mode: self.pend.mode,
+                        next: 0,
+                    };
+                } else if op == ops.tri {
+                    if pend_ready0 {
+                        return false;
+                    }
+                    self.dec = Dec::Tri {
+                        mode: self.pend.mode,
+                        next: 0,
+                    };
+                } else if op == ops.mode {
+                    if pend_ready0 {
+                        return false;
+                    }
+                    let code = (w & self.mode_mask) as usize;
+                    if self.cmodes[code].defined {
+                        self.pend.mode = code as u8;
+                    } else {
+                        self.flag(err::MODE);
+                    }
+                } else if op == ops.ambient {
+                    if pend_ready0 {
+                        return false;
+                    }
+                    self.pend.ambient = (w & self.spec.output.ambient_fixed().mask()) as u32;
+                } else if op == ops.table {
+                    if !drained0 {
+                        return false;
+                    }
+                    let data = w & self.table_entry_mask;
+                    let addr = ((w >> self.spec.output.table_fixed().width)
+                        & mask(self.table_index_bits)) as usize;
+                    if addr < self.table.len() {
+                        self.table[addr] = data as u32;
+                    } else {
+                        self.flag(err::ADDR);
+                    }
+                } else if op == ops.frame {
+                    if !drained0 {
+                        return false;
+                    }
+                    let h = ((w >> self.coord_bits) & self.coord_mask) as u32;
+                    let wd = (w & self.coord_mask) as u32;
+                    if wd > self.mem_w || h > self.mem_h {
+                        self.flag(err::ADDR);
+                    } else {
+                        self.frame_w = wd;
+                        self.frame_h = h;
+                        // The frame-buffer controller's block clear (not a chip clock cost).
+                        self.fb.fill(0);
+                        self.zbuf.fill(0);
+                    }
+                } else if op != ops.nop {
+                    self.flag(err::OPCODE);
+                }
+                true
+            }
+            Dec::Span { mode, next } => {
+                let f = self.span_sched[mode as usize][next as usize];
+                self.field(f, w);
+                let n = self.span_sched[mode as usize].len();
+                if next as usize + 1 == n {
+                    self.dec = Dec::Idle;
+                    let c = self.pend.count;
+                    if c == 0 || c > self.max_span {
+                        self.flag(err::SPAN);
+                    } else {
+                        self.pend_ready = true;
+                    }
+                } else {
+                    self.dec = Dec::Span {
+                        mode,
+                        next: next + 1,
+                    };
+                }
+                true
+            }
+            Dec::Tri { mode, next } => {
+                let f = self.tri_sched[mode as usize][next as usize];
+                self.field(f, w);
+                let n = self.tri_sched[mode as usize].len();
+                self.dec = if next as usize + 1 == n {
+                    Dec::Idle
+                } else {
+                    Dec::Tri {
+                        mode,
+                        next: next + 1,
+                    }
+                };
+                true
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn field(&mut self, f: Field, w: u64) {
+        if f.shift < 64 {
+            self.acc |= w << f.shift;
+        }
+        if !f.last {
+            return;
+        }
+        let v = self.acc;
+        self.acc = 0;
+        match f.target {
+            Target::Reg(r) => {
+                let width = 64 - self.reg_sh[r as usize];
+                self.pend.regs[r as usize] = sext(v & mask(width), width);
+            }
+            Target::Z => self.pend.z = sext(v & mask(64 - self.z_sh), 64 - self.z_sh),
+            Target::Dz => self.pend.dz = sext(v & mask(64 - self.z_sh), 64 - self.z_sh),
+            Target::Count => self.pend.count = (v & self.count_mask) as u32,
+        }
+    }
+}
+
+/// Totals of a run.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct RunResult {
+    pub counters: Counters,
+    pub status: Status,
+    /// True when the run stopped at `max_clocks` before the chip drained.
+    pub truncated: bool,
+}
+
+/// Drive `words` onto the bus one per clock (as fast as the FIFO takes them), then assert
+/// end-of-stream and clock until the chip drains, or until `max_clocks`.
+pub fn run<P: Probe>(
+    chip: &mut Chip,
+    words: &[u64],
+    probe: &mut P,
+    max_clocks: Option<u64>,
+) -> RunResult {
+    let mut i = 0usize;
+    let limit = max_clocks.unwrap_or(u64::MAX);
+    let start = chip.counters.clocks;
+    let mut truncated = false;
+    loop {
+        if chip.done() {
+            break;
+        }
+        if chip.counters.clocks - start >= limit {
+            truncated = true;
+            break;
+        }
+        let bus = if i < words.len() {
+            BusIn {
+                valid: true,
+                data: words[i],
+                eos: false,
+            }
+        } else {
+            BusIn {
+                valid: false,
+                data: 0,
+                eos: true,
+            }
+        };
+        if chip.step_probed(bus, probe) {
+            i += 1;
+        }
+    }
+    RunResult {
+        counters: chip.counters,
+        status: chip.status,
+        truncated,
+    }
+}
+
+/// Pixels per clock of a run (shaded pixels over all clocks).
+pub fn pixels_per_clock(c: &Counters) -> f64 {
+    if c.clocks == 0 {
+        0.0
+    } else {
+        c.pixels as f64 / c.clocks as f64
+    }
+}
+
+/// Width of the decoder's "words left" counter: enough for the longest command.
+pub fn words_left_bits(spec: &Spec) -> u32 {
+    let max_regs = spec
+        .modes()
+        .iter()
+        .map(|m| m.span_regs.len().max(m.tri_regs.len()))
+        .max()
+        .unwrap_or(0) as u32;
+    let widest = spec.channels.d.width.max(spec.channels.s.width);
+    bits_for(u64::from(
+        1 + spec.words_for(spec.depth.width) + max_regs * spec.words_for(widest),
+    ))
+}

@@ -1,0 +1,776 @@
+//! The hardware specification of the shadelsi shading LSI, loaded from `hw-spec/shadelsi.json`.
+//!
+//! This crate is the single source of truth for widths, fixed-point formats, command opcodes,
+//! modes and timing. The built-in default is compiled in (`Spec::builtin`); `Spec::load` reads an
+//! override file. Every other crate takes its widths from a [`Spec`]; none restates one.
+//!
+//! It must not depend on any other shadelsi crate, and it does no I/O except in `Spec::load`.
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The text of the default specification, as shipped in `hw-spec/shadelsi.json`.
+pub const BUILTIN_JSON: &str = include_str!("../../../hw-spec/shadelsi.json");
+
+/// A specification error: where it is (file, and line/column or field) and what was expected.
+#[derive(Debug, thiserror::Error)]
+pub enum SpecError {
+    #[error("{file}: cannot read: {source}")]
+    Io {
+        file: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{file}:{line}:{column}: {msg}")]
+    Json {
+        file: String,
+        line: usize,
+        column: usize,
+        msg: String,
+    },
+    #[error("{file}: field `{field}`: {msg}")]
+    Field {
+        file: String,
+        field: String,
+        msg: String,
+    },
+}
+
+/// A two's-complement (or unsigned) fixed-point format: `width` bits, `frac` of them fraction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fixed {
+    pub width: u32,
+    pub frac: u32,
+    pub signed: bool,
+}
+
+impl Fixed {
+    /// Integer bits, not counting the sign bit.
+    pub fn int_bits(&self) -> u32 {
+        self.width - self.frac - u32::from(self.signed)
+    }
+    /// The bit mask of `width` bits.
+    pub fn mask(&self) -> u64 {
+        mask(self.width)
+    }
+    /// Q-notation as used in the prose: `s11.36` for signed, `u8.4` for unsigned.
+    pub fn q(&self) -> String {
+        format!(
+            "{}{}.{}",
+            if self.signed { "s" } else { "u" },
+            self.int_bits(),
+            self.frac
+        )
+    }
+    /// Round `v * 2^frac` to the nearest integer (half away from zero) and wrap it to `width`
+    /// bits, sign-extended for signed formats. This is the host's quantiser.
+    pub fn quantize(&self, v: f64) -> i64 {
+        let scaled = (v * (2f64).powi(self.frac as i32)).round();
+        let i = if scaled.is_finite() { scaled as i128 } else { 0 };
+        self.wrap(i)
+    }
+    /// Wrap an integer to `width` bits (two's complement), sign-extended if signed.
+    pub fn wrap(&self, v: i128) -> i64 {
+        let m = self.mask() as i128;
+        let u = (v & m) as u64;
+        if self.signed {
+            sext(u, self.width)
+        } else {
+            u as i64
+        }
+    }
+    /// The real value of a register holding `raw`.
+    pub fn to_f64(&self, raw: i64) -> f64 {
+        raw as f64 / (2f64).powi(self.frac as i32)
+    }
+    /// The size of one unit in the last place.
+    pub fn lsb(&self) -> f64 {
+        (2f64).powi(-(self.frac as i32))
+    }
+}
+
+/// A mask of the low `w` bits (`w` in 0..=64).
+#[inline(always)]
+pub const fn mask(w: u32) -> u64 {
+    if w >= 64 {
+        u64::MAX
+    } else {
+        (1u64 << w) - 1
+    }
+}
+
+/// Sign-extend the low `w` bits of `v` (`w` in 1..=64).
+#[inline(always)]
+pub const fn sext(v: u64, w: u32) -> i64 {
+    let sh = 64 - w;
+    ((v << sh) as i64) >> sh
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Clock {
+    /// Clock period in nanoseconds (10 MHz = 100 ns, the rate of the chips of the era).
+    pub period_ns: u32,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Bus {
+    /// Command bus width in bits; one word is accepted per clock.
+    pub width: u32,
+    /// Opcode field width; the opcode occupies the top bits of a header word.
+    pub opcode_bits: u32,
+    /// Width of the mode-code field of the MODE command (and of the mode register).
+    pub mode_bits: u32,
+    /// Depth of the command FIFO in words.
+    pub fifo_depth: u32,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Frame {
+    /// Width of the x and y fields (pixel address counter and scanline register).
+    pub coord_bits: u32,
+    /// Width of the span pixel count field.
+    pub count_bits: u32,
+    /// Longest span the chip accepts, in pixels.
+    pub max_span: u32,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Channels {
+    /// Diffuse channel (units: output LSB; 1.0 = one step of the 8-bit pixel).
+    pub d: Fixed,
+    /// Specular-argument channel (units: N.H, 1.0 = the full scale of the power table).
+    pub s: Fixed,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Depth {
+    pub width: u32,
+    pub frac: u32,
+    pub signed: bool,
+    /// Bits stored per pixel in the z-buffer: the top `zbuf_bits` fraction bits of z.
+    pub zbuf_bits: u32,
+}
+
+impl Depth {
+    pub fn fixed(&self) -> Fixed {
+        Fixed {
+            width: self.width,
+            frac: self.frac,
+            signed: self.signed,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// Bits of the written pixel.
+    pub pixel_bits: u32,
+    /// Guard fraction bits carried by the output adder (ambient, diffuse tap, table entries).
+    pub frac: u32,
+    /// The power table has `2^table_addr_bits + 1` entries covering N.H in [0, 1].
+    pub table_addr_bits: u32,
+    /// Fraction bits of a power-table entry (entry width = pixel_bits + table_frac).
+    pub table_frac: u32,
+}
+
+impl Output {
+    /// Entries in the power table.
+    pub fn table_len(&self) -> usize {
+        (1usize << self.table_addr_bits) + 1
+    }
+    /// Width of the table address field (it must hold `2^table_addr_bits`).
+    pub fn table_index_bits(&self) -> u32 {
+        self.table_addr_bits + 1
+    }
+    /// Format of one power-table entry.
+    pub fn table_fixed(&self) -> Fixed {
+        Fixed {
+            width: self.pixel_bits + self.table_frac,
+            frac: self.table_frac,
+            signed: false,
+        }
+    }
+    /// Format of the ambient register.
+    pub fn ambient_fixed(&self) -> Fixed {
+        Fixed {
+            width: self.pixel_bits + self.frac,
+            frac: self.frac,
+            signed: false,
+        }
+    }
+    /// Width of the output sum (ambient + diffuse tap + table entry), before saturation:
+    /// three unsigned terms each below 2^(pixel_bits+1) need two more bits.
+    pub fn sum_width(&self) -> u32 {
+        self.pixel_bits + 3 + self.frac
+    }
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Opcodes {
+    pub nop: u32,
+    pub frame: u32,
+    pub mode: u32,
+    pub ambient: u32,
+    pub table: u32,
+    pub tri: u32,
+    pub span: u32,
+}
+
+/// One entry of the mode table.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModeSpec {
+    pub name: String,
+    pub code: u32,
+    /// Host methods that use this mode.
+    pub methods: Vec<String>,
+    /// Polynomial degree of each channel along x.
+    pub degree: u32,
+    /// Channels in use ("d", "s").
+    pub channels: Vec<String>,
+    /// Whether the output stage adds a power-table entry addressed by channel s.
+    pub specular_table: bool,
+    /// Adder assignment per clock phase: each entry is [destination, addend]; the destination
+    /// register takes destination + addend on the clock edge. One pixel takes `phases.len()`
+    /// clocks.
+    pub phases: Vec<Vec<[String; 2]>>,
+    /// Registers loaded once per triangle (TRI command), in word order after dz.
+    pub tri_regs: Vec<String>,
+    /// Registers loaded per span (SPAN command), in word order after z.
+    pub span_regs: Vec<String>,
+}
+
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Timing {
+    /// Pipeline stages from the adder array to the frame-buffer write (array, output, writer).
+    pub pipeline_stages: u32,
+    /// Shading adders in the array.
+    pub adders: u32,
+}
+
+/// The whole specification, as the file holds it.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spec {
+    pub name: String,
+    pub version: u32,
+    pub clock: Clock,
+    pub bus: Bus,
+    pub frame: Frame,
+    pub channels: Channels,
+    pub depth: Depth,
+    pub output: Output,
+    pub opcodes: Opcodes,
+    pub modes: Vec<ModeSpec>,
+    pub timing: Timing,
+}
+
+/// A register of the shading array: channel (0 = d, 1 = s) and index (0 = f, 1..=3 = D1..D3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct RegId {
+    pub chan: u8,
+    pub idx: u8,
+}
+
+/// Registers per channel (f, D1, D2, D3).
+pub const REGS_PER_CHANNEL: usize = 4;
+/// Channels in the array.
+pub const CHANNELS: usize = 2;
+/// Channel names in register-file order.
+pub const CHANNEL_NAMES: [&str; CHANNELS] = ["d", "s"];
+/// Register names within a channel.
+pub const REG_NAMES: [&str; REGS_PER_CHANNEL] = ["f", "d1", "d2", "d3"];
+/// The most clock phases (clocks per pixel) a mode may have in the model.
+pub const MAX_PHASES: usize = 2;
+/// Mode codes the model's mode decoder can hold (`2^bus.mode_bits` at most).
+pub const MAX_MODES: usize = 8;
+/// The number of pipeline stages the model implements (array, output stage, pixel writer).
+pub const MODEL_PIPELINE_STAGES: u32 = 3;
+
+impl RegId {
+    /// Index into the flat register file (`chan * 4 + idx`).
+    pub fn flat(&self) -> usize {
+        self.chan as usize * REGS_PER_CHANNEL + self.idx as usize
+    }
+    pub fn from_flat(i: usize) -> RegId {
+        RegId {
+            chan: (i / REGS_PER_CHANNEL) as u8,
+            idx: (i % REGS_PER_CHANNEL) as u8,
+        }
+    }
+    pub fn name(&self) -> String {
+        format!(
+            "{}.{}",
+            CHANNEL_NAMES[self.chan as usize], REG_NAMES[self.idx as usize]
+        )
+    }
+    pub fn parse(s: &str) -> Option<RegId> {
+        let (c, r) = s.split_once('.')?;
+        let chan = CHANNEL_NAMES.iter().position(|n| *n == c)? as u8;
+        let idx = REG_NAMES.iter().position(|n| *n == r)? as u8;
+        Some(RegId { chan, idx })
+    }
+}
+
+/// A mode with its register references resolved.
+#[derive(Debug, Clone)]
+pub struct Mode {
+    pub name: String,
+    pub code: u32,
+    pub methods: Vec<String>,
+    pub degree: u32,
+    pub channels: Vec<u8>,
+    pub specular_table: bool,
+    /// Per phase, per adder: (destination, addend).
+    pub phases: Vec<Vec<(RegId, RegId)>>,
+    pub tri_regs: Vec<RegId>,
+    pub span_regs: Vec<RegId>,
+}
+
+impl Mode {
+    pub fn clocks_per_pixel(&self) -> u32 {
+        self.phases.len() as u32
+    }
+    /// Distinct adders used (the widest phase).
+    pub fn adders_used(&self) -> usize {
+        self.phases.iter().map(|p| p.len()).max().unwrap_or(0)
+    }
+}
+
+impl Spec {
+    /// The compiled-in default specification.
+    pub fn builtin() -> Spec {
+        Spec::parse(BUILTIN_JSON, "<built-in hw-spec/shadelsi.json>")
+            .expect("the built-in hw-spec is valid (checked by the spec crate's tests)")
+    }
+
+    /// Read and validate a specification file.
+    pub fn load(path: &Path) -> Result<Spec, SpecError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| SpecError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        Spec::parse(&text, &file)
+    }
+
+    /// Parse and validate specification text; `file` names it in errors.
+    pub fn parse(text: &str, file: &str) -> Result<Spec, SpecError> {
+        let spec: Spec = serde_json::from_str(text).map_err(|e| SpecError::Json {
+            file: file.to_string(),
+            line: e.line(),
+            column: e.column(),
+            msg: e.to_string(),
+        })?;
+        spec.validate(file)?;
+        Ok(spec)
+    }
+
+    /// Check every constraint the model and the setup rely on.
+    pub fn validate(&self, file: &str) -> Result<(), SpecError> {
+        let err = |field: &str, msg: String| SpecError::Field {
+            file: file.to_string(),
+            field: field.to_string(),
+            msg,
+        };
+        let width = |field: &str, w: u32, lo: u32, hi: u32| {
+            if w < lo || w > hi {
+                Err(err(
+                    field,
+                    format!("expected a width from {lo} to {hi} bits, got {w}"),
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        let fixed = |field: &str, f: &Fixed| -> Result<(), SpecError> {
+            width(&format!("{field}.width"), f.width, 2, 64)?;
+            if f.frac + u32::from(f.signed) > f.width {
+                return Err(err(
+                    &format!("{field}.frac"),
+                    format!(
+                        "fraction bits ({}) plus sign exceed the width ({})",
+                        f.frac, f.width
+                    ),
+                ));
+            }
+            Ok(())
+        };
+        if self.clock.period_ns == 0 {
+            return Err(err("clock.period_ns", "expected a period above 0 ns".into()));
+        }
+        width("bus.width", self.bus.width, 8, 64)?;
+        width("bus.opcode_bits", self.bus.opcode_bits, 1, 8)?;
+        width("bus.mode_bits", self.bus.mode_bits, 1, 3)?;
+        if self.bus.fifo_depth == 0 || self.bus.fifo_depth > 1 << 16 {
+            return Err(err(
+                "bus.fifo_depth",
+                format!("expected 1 to 65536 words, got {}", self.bus.fifo_depth),
+            ));
+        }
+        width("frame.coord_bits", self.frame.coord_bits, 1, 16)?;
+        width("frame.count_bits", self.frame.count_bits, 1, 16)?;
+        if self.frame.max_span == 0 || u64::from(self.frame.max_span) > mask(self.frame.count_bits) {
+            return Err(err(
+                "frame.max_span",
+                format!(
+                    "expected 1 to 2^count_bits - 1 = {}, got {}",
+                    mask(self.frame.count_bits),
+                    self.frame.max_span
+                ),
+            ));
+        }
+        fixed("channels.d", &self.channels.d)?;
+        fixed("channels.s", &self.channels.s)?;
+        fixed("depth", &self.depth.fixed())?;
+        if self.depth.zbuf_bits == 0 || self.depth.zbuf_bits > self.depth.frac.min(32) {
+            return Err(err(
+                "depth.zbuf_bits",
+                format!(
+                    "expected 1 to min(depth.frac, 32) = {}, got {}",
+                    self.depth.frac.min(32),
+                    self.depth.zbuf_bits
+                ),
+            ));
+        }
+        width("output.pixel_bits", self.output.pixel_bits, 1, 8)?;
+        if self.output.frac > 16 {
+            return Err(err(
+                "output.frac",
+                format!("expected 0 to 16 guard bits, got {}", self.output.frac),
+            ));
+        }
+        width("output.table_addr_bits", self.output.table_addr_bits, 1, 16)?;
+        if self.output.table_frac > 16 {
+            return Err(err(
+                "output.table_frac",
+                format!("expected 0 to 16 bits, got {}", self.output.table_frac),
+            ));
+        }
+        if self.output.table_frac > self.output.frac {
+            return Err(err(
+                "output.table_frac",
+                format!(
+                    "a table entry cannot carry more fraction bits ({}) than the output adder ({})",
+                    self.output.table_frac, self.output.frac
+                ),
+            ));
+        }
+        if self.channels.d.frac < self.output.frac {
+            return Err(err(
+                "channels.d.frac",
+                format!(
+                    "the diffuse channel needs at least output.frac = {} fraction bits, got {}",
+                    self.output.frac, self.channels.d.frac
+                ),
+            ));
+        }
+        if self.channels.s.frac < self.output.table_addr_bits + 1 {
+            return Err(err(
+                "channels.s.frac",
+                format!(
+                    "the specular channel needs at least table_addr_bits + 1 = {} fraction bits, got {}",
+                    self.output.table_addr_bits + 1,
+                    self.channels.s.frac
+                ),
+            ));
+        }
+        let payload = self.bus.width - self.bus.opcode_bits;
+        let ops = &self.opcodes;
+        let all = [
+            ("opcodes.nop", ops.nop),
+            ("opcodes.frame", ops.frame),
+            ("opcodes.mode", ops.mode),
+            ("opcodes.ambient", ops.ambient),
+            ("opcodes.table", ops.table),
+            ("opcodes.tri", ops.tri),
+            ("opcodes.span", ops.span),
+        ];
+        for (i, (name, v)) in all.iter().enumerate() {
+            if u64::from(*v) > mask(self.bus.opcode_bits) {
+                return Err(err(
+                    name,
+                    format!("opcode {v} does not fit in {} bits", self.bus.opcode_bits),
+                ));
+            }
+            if let Some((other, _)) = all[..i].iter().find(|(_, w)| w == v) {
+                return Err(err(name, format!("opcode {v} is already used by {other}")));
+            }
+        }
+        let need = |field: &str, bits: u32| {
+            if bits > payload {
+                Err(err(
+                    field,
+                    format!(
+                        "the command needs {bits} payload bits, the bus has {payload} beside the opcode"
+                    ),
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        need("frame.coord_bits", 2 * self.frame.coord_bits)?;
+        need("frame.count_bits", self.frame.count_bits)?;
+        need(
+            "output.table_addr_bits",
+            self.output.table_index_bits() + self.output.table_fixed().width,
+        )?;
+        need("output.frac", self.output.ambient_fixed().width)?;
+        if self.timing.pipeline_stages != MODEL_PIPELINE_STAGES {
+            return Err(err(
+                "timing.pipeline_stages",
+                format!(
+                    "the model implements {MODEL_PIPELINE_STAGES} stages (array, output, writer), got {}",
+                    self.timing.pipeline_stages
+                ),
+            ));
+        }
+        if self.timing.adders == 0 || self.timing.adders > 8 {
+            return Err(err(
+                "timing.adders",
+                format!("expected 1 to 8 adders, got {}", self.timing.adders),
+            ));
+        }
+        if self.modes.is_empty() {
+            return Err(err("modes", "expected at least one mode".into()));
+        }
+        for (mi, m) in self.modes.iter().enumerate() {
+            let f = |s: &str| format!("modes[{mi}].{s}");
+            if u64::from(m.code) > mask(self.bus.mode_bits) {
+                return Err(err(
+                    &f("code"),
+                    format!(
+                        "expected 0 to {} (bus.mode_bits), got {}",
+                        mask(self.bus.mode_bits),
+                        m.code
+                    ),
+                ));
+            }
+            if let Some(o) = self.modes[..mi].iter().find(|o| o.code == m.code) {
+                return Err(err(
+                    &f("code"),
+                    format!("code {} is already used by mode {}", m.code, o.name),
+                ));
+            }
+            if !(1..=3).contains(&m.degree) {
+                return Err(err(
+                    &f("degree"),
+                    format!("expected 1 to 3, got {}", m.degree),
+                ));
+            }
+            for c in &m.channels {
+                if !CHANNEL_NAMES.contains(&c.as_str()) {
+                    return Err(err(
+                        &f("channels"),
+                        format!("unknown channel `{c}`, expected one of d, s"),
+                    ));
+                }
+            }
+            if m.specular_table && !m.channels.iter().any(|c| c == "s") {
+                return Err(err(
+                    &f("specular_table"),
+                    "the power table is addressed by channel s, which this mode lacks".into(),
+                ));
+            }
+            if m.phases.is_empty() {
+                return Err(err(&f("phases"), "expected at least one phase".into()));
+            }
+            for (pi, p) in m.phases.iter().enumerate() {
+                if m.phases.len() > MAX_PHASES {
+                return Err(err(
+                    &f("phases"),
+                    format!("the model supports up to {MAX_PHASES} clocks per pixel, got {}", m.phases.len()),
+                ));
+            }
+            if p.len() > self.timing.adders as usize {
+                    return Err(err(
+                        &f(&format!("phases[{pi}]")),
+                        format!(
+                            "uses {} adders, the array has {}",
+                            p.len(),
+                            self.timing.adders
+                        ),
+                    ));
+                }
+                let mut dsts = Vec::new();
+                for (ai, pair) in p.iter().enumerate() {
+                    for r in pair {
+                        if RegId::parse(r).is_none() {
+                            return Err(err(
+                                &f(&format!("phases[{pi}][{ai}]")),
+                                format!("unknown register `{r}`, expected c.r with c in d, s and r in f, d1, d2, d3"),
+                            ));
+                        }
+                    }
+                    let d = RegId::parse(&pair[0]).unwrap();
+                    let a = RegId::parse(&pair[1]).unwrap();
+                    if d.chan != a.chan || a.idx != d.idx + 1 {
+                        return Err(err(
+                            &f(&format!("phases[{pi}][{ai}]")),
+                            format!(
+                                "an adder sums a register and the next difference of its own channel, got {} + {}",
+                                pair[0], pair[1]
+                            ),
+                        ));
+                    }
+                    if dsts.contains(&d) {
+                        return Err(err(
+                            &f(&format!("phases[{pi}][{ai}]")),
+                            format!("register {} is written twice in one phase", pair[0]),
+                        ));
+                    }
+                    dsts.push(d);
+                }
+            }
+            for (list, name) in [(&m.tri_regs, "tri_regs"), (&m.span_regs, "span_regs")] {
+                for r in list {
+                    if RegId::parse(r).is_none() {
+                        return Err(err(&f(name), format!("unknown register `{r}`")));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Resolve the mode table.
+    pub fn modes(&self) -> Vec<Mode> {
+        self.modes
+            .iter()
+            .map(|m| Mode {
+                name: m.name.clone(),
+                code: m.code,
+                methods: m.methods.clone(),
+                degree: m.degree,
+                channels: m
+                    .channels
+                    .iter()
+                    .map(|c| CHANNEL_NAMES.iter().position(|n| n == c).unwrap() as u8)
+                    .collect(),
+                specular_table: m.specular_table,
+                phases: m
+                    .phases
+                    .iter()
+                    .map(|p| {
+                        p.iter()
+                            .map(|[d, a]| (RegId::parse(d).unwrap(), RegId::parse(a).unwrap()))
+                            .collect()
+                    })
+                    .collect(),
+                tri_regs: m.tri_regs.iter().map(|r| RegId::parse(r).unwrap()).collect(),
+                span_regs: m
+                    .span_regs
+                    .iter()
+                    .map(|r| RegId::parse(r).unwrap())
+                    .collect(),
+            })
+            .collect()
+    }
+
+    /// The mode with this name.
+    pub fn mode_by_name(&self, name: &str) -> Option<Mode> {
+        self.modes().into_iter().find(|m| m.name == name)
+    }
+
+    /// Format of a channel by index (0 = d, 1 = s).
+    pub fn channel(&self, chan: u8) -> Fixed {
+        if chan == 0 {
+            self.channels.d
+        } else {
+            self.channels.s
+        }
+    }
+
+    /// Bus words needed to carry one value of `width` bits.
+    pub fn words_for(&self, width: u32) -> u32 {
+        width.div_ceil(self.bus.width)
+    }
+
+    /// Width of the FIFO level counter.
+    pub fn fifo_level_bits(&self) -> u32 {
+        bits_for(u64::from(self.bus.fifo_depth))
+    }
+}
+
+/// Bits needed to hold the value `n`.
+pub fn bits_for(n: u64) -> u32 {
+    (64 - n.leading_zeros()).max(1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtin_is_valid() {
+        let s = Spec::builtin();
+        assert_eq!(s.modes().len(), 4);
+        assert_eq!(s.channels.d.q(), "s11.36");
+    }
+
+    #[test]
+    fn quantize_rounds_and_wraps() {
+        let f = Fixed {
+            width: 8,
+            frac: 4,
+            signed: true,
+        };
+        assert_eq!(f.quantize(1.0), 16);
+        assert_eq!(f.quantize(-1.03125), -17);
+        assert_eq!(f.quantize(8.0), -128); // wraps
+        assert_eq!(f.quantize(f64::NAN), 0);
+        let u = Fixed {
+            width: 8,
+            frac: 0,
+            signed: false,
+        };
+        assert_eq!(u.quantize(256.0), 0);
+        assert_eq!(u.quantize(255.0), 255);
+    }
+
+    fn with(edit: impl Fn(&mut serde_json::Value)) -> Result<Spec, SpecError> {
+        let mut v: serde_json::Value = serde_json::from_str(BUILTIN_JSON).unwrap();
+        edit(&mut v);
+        Spec::parse(&v.to_string(), "t.json")
+    }
+
+    #[test]
+    fn bad_specs_name_the_field() {
+        let e = with(|v| v["channels"]["d"]["width"] = 0.into()).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "t.json: field `channels.d.width`: expected a width from 2 to 64 bits, got 0"
+        );
+        let e = with(|v| v["channels"]["s"]["width"] = 65.into()).unwrap_err();
+        assert!(e.to_string().contains("channels.s.width"), "{e}");
+        let e = with(|v| v["depth"]["frac"] = 60.into()).unwrap_err();
+        assert!(e.to_string().contains("`depth.frac`"), "{e}");
+        let e = with(|v| v["modes"][1]["phases"][0][0][0] = "q.f".into()).unwrap_err();
+        assert!(e.to_string().contains("unknown register `q.f`"), "{e}");
+        let e = with(|v| {
+            v.as_object_mut().unwrap().remove("bus");
+        })
+        .unwrap_err();
+        assert!(e.to_string().contains("missing field `bus`"), "{e}");
+        let e = with(|v| v["bogus"] = 1.into()).unwrap_err();
+        assert!(e.to_string().contains("unknown field `bogus`"), "{e}");
+    }
+
+    #[test]
+    fn json_errors_have_line_and_column() {
+        let e = Spec::parse("{\n  \"name\": 3\n}", "x.json").unwrap_err();
+        match e {
+            SpecError::Json { line, column, .. } => assert_eq!((line, column), (2, 11)),
+            other => panic!("{other}"),
+        }
+    }
+}
