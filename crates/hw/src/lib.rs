@@ -19,7 +19,6 @@ pub use signals::{Signal, SignalId};
 /// Registers in the array's register file (two channels of f, D1, D2, D3).
 pub const NREGS: usize = CHANNELS * REGS_PER_CHANNEL;
 
-
 /// Error flags in the status register (sticky, host-readable).
 pub mod err {
     /// A header word with an opcode the spec does not define. The word is dropped.
@@ -186,8 +185,14 @@ enum Dec {
     #[default]
     Idle,
     /// Collecting the data words of a command: which schedule, and the next field index.
-    Span { mode: u8, next: u16 },
-    Tri { mode: u8, next: u16 },
+    Span {
+        mode: u8,
+        next: u16,
+    },
+    Tri {
+        mode: u8,
+        next: u16,
+    },
 }
 
 /// Combinational values of the last clock, kept for the probe.

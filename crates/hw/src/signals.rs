@@ -161,7 +161,11 @@ pub(crate) fn capture_comb(chip: &Chip, out: &mut [u64]) {
     use SignalId as S;
     let c = &chip.comb;
     out[S::BusValid as usize] = c.bus.valid as u64;
-    out[S::BusData as usize] = if c.bus.valid { c.bus.data & chip.bus_mask } else { 0 };
+    out[S::BusData as usize] = if c.bus.valid {
+        c.bus.data & chip.bus_mask
+    } else {
+        0
+    };
     out[S::BusReady as usize] = c.ready as u64;
     out[S::BusEos as usize] = c.bus.eos as u64;
     out[S::DecPop as usize] = c.pop as u64;

@@ -67,7 +67,11 @@ impl Fixed {
     /// bits, sign-extended for signed formats. This is the host's quantiser.
     pub fn quantize(&self, v: f64) -> i64 {
         let scaled = (v * (2f64).powi(self.frac as i32)).round();
-        let i = if scaled.is_finite() { scaled as i128 } else { 0 };
+        let i = if scaled.is_finite() {
+            scaled as i128
+        } else {
+            0
+        };
         self.wrap(i)
     }
     /// Wrap an integer to `width` bits (two's complement), sign-extended if signed.
@@ -406,7 +410,10 @@ impl Spec {
             Ok(())
         };
         if self.clock.period_ns == 0 {
-            return Err(err("clock.period_ns", "expected a period above 0 ns".into()));
+            return Err(err(
+                "clock.period_ns",
+                "expected a period above 0 ns".into(),
+            ));
         }
         width("bus.width", self.bus.width, 8, 64)?;
         width("bus.opcode_bits", self.bus.opcode_bits, 1, 8)?;
@@ -419,7 +426,8 @@ impl Spec {
         }
         width("frame.coord_bits", self.frame.coord_bits, 1, 16)?;
         width("frame.count_bits", self.frame.count_bits, 1, 16)?;
-        if self.frame.max_span == 0 || u64::from(self.frame.max_span) > mask(self.frame.count_bits) {
+        if self.frame.max_span == 0 || u64::from(self.frame.max_span) > mask(self.frame.count_bits)
+        {
             return Err(err(
                 "frame.max_span",
                 format!(
@@ -586,12 +594,15 @@ impl Spec {
             }
             for (pi, p) in m.phases.iter().enumerate() {
                 if m.phases.len() > MAX_PHASES {
-                return Err(err(
-                    &f("phases"),
-                    format!("the model supports up to {MAX_PHASES} clocks per pixel, got {}", m.phases.len()),
-                ));
-            }
-            if p.len() > self.timing.adders as usize {
+                    return Err(err(
+                        &f("phases"),
+                        format!(
+                            "the model supports up to {MAX_PHASES} clocks per pixel, got {}",
+                            m.phases.len()
+                        ),
+                    ));
+                }
+                if p.len() > self.timing.adders as usize {
                     return Err(err(
                         &f(&format!("phases[{pi}]")),
                         format!(
@@ -666,7 +677,11 @@ impl Spec {
                             .collect()
                     })
                     .collect(),
-                tri_regs: m.tri_regs.iter().map(|r| RegId::parse(r).unwrap()).collect(),
+                tri_regs: m
+                    .tri_regs
+                    .iter()
+                    .map(|r| RegId::parse(r).unwrap())
+                    .collect(),
                 span_regs: m
                     .span_regs
                     .iter()
