@@ -144,6 +144,9 @@ struct Field {
     target: Target,
     shift: u32,
     last: bool,
+    /// Bits the command carries for this value, and their left shift into the register.
+    bits: u32,
+    load_shift: u32,
 }
 
 /// A bank of registers: the array's active bank, and the pending bank the decoder fills.
@@ -220,7 +223,6 @@ pub struct Chip {
     mode_mask: u64,
     coord_mask: u64,
     coord_bits: u32,
-    count_mask: u64,
     max_span: u32,
     fd_shift: u32,
     fs_shift: u32,
@@ -273,13 +275,15 @@ impl Chip {
         let mut span_sched: [Vec<Field>; MAX_MODES] = Default::default();
         let mut tri_sched: [Vec<Field>; MAX_MODES] = Default::default();
         let bw = spec.bus.width;
-        let value_fields = |out: &mut Vec<Field>, target: Target, width: u32| {
-            let n = spec.words_for(width);
+        let value_fields = |out: &mut Vec<Field>, target: Target, load: shadelsi_spec::Load| {
+            let n = spec.words_for(load.carried.width);
             for k in 0..n {
                 out.push(Field {
                     target,
                     shift: k * bw,
                     last: k + 1 == n,
+                    bits: load.carried.width,
+                    load_shift: load.shift,
                 });
             }
         };
@@ -299,15 +303,17 @@ impl Chip {
                 target: Target::Count,
                 shift: 0,
                 last: true,
+                bits: spec.frame.count_bits,
+                load_shift: 0,
             });
-            value_fields(ss, Target::Z, spec.depth.width);
+            value_fields(ss, Target::Z, spec.load_z());
             for r in &m.span_regs {
-                value_fields(ss, Target::Reg(r.flat() as u8), spec.channel(r.chan).width);
+                value_fields(ss, Target::Reg(r.flat() as u8), spec.load_of(*r));
             }
             let ts = &mut tri_sched[m.code as usize];
-            value_fields(ts, Target::Dz, spec.depth.width);
+            value_fields(ts, Target::Dz, spec.load_dz());
             for r in &m.tri_regs {
-                value_fields(ts, Target::Reg(r.flat() as u8), spec.channel(r.chan).width);
+                value_fields(ts, Target::Reg(r.flat() as u8), spec.load_of(*r));
             }
         }
         let mut reg_sh = [0; NREGS];
@@ -328,7 +334,6 @@ impl Chip {
             mode_mask: mask(spec.bus.mode_bits),
             coord_mask: mask(spec.frame.coord_bits),
             coord_bits: spec.frame.coord_bits,
-            count_mask: mask(spec.frame.count_bits),
             max_span: spec.frame.max_span,
             fd_shift: spec.channels.d.frac - o.frac,
             fs_shift: spec.channels.s.frac - t - 1,
@@ -411,8 +416,13 @@ impl Chip {
 
     /// True when the stream has ended and every stage has drained.
     pub fn done(&self) -> bool {
-        self.eos_seen
-            && self.fifo_len == 0
+        self.eos_seen && self.quiescent()
+    }
+
+    /// True when the FIFO, the decoder and every pipeline stage are empty (end of stream or
+    /// not): the chip is waiting for a command.
+    pub fn quiescent(&self) -> bool {
+        self.fifo_len == 0
             && matches!(self.dec, Dec::Idle)
             && !self.pend_ready
             && !self.active
@@ -440,6 +450,15 @@ impl Chip {
         probe.clock(clock, &snap);
         self.snap = snap;
         accepted
+    }
+
+    /// The current snapshot: registered state now, and the combinational values of the last
+    /// clock stepped.
+    pub fn snapshot(&self) -> Vec<u64> {
+        let mut v = vec![0; self.signals.len()];
+        signals::capture_state(self, &mut v);
+        signals::capture_comb(self, &mut v);
+        v
     }
 
     #[inline(always)]
@@ -534,13 +553,12 @@ impl Chip {
             for a in 0..m.nadd[ph] as usize {
                 let (d, s) = m.add[ph][a];
                 let (d, s) = (d as usize, s as usize);
-                let sh = self.reg_sh[d];
-                self.act.regs[d] = (old[d].wrapping_add(old[s]) << sh) >> sh;
+                self.act.regs[d] = wrap_add(old[d], old[s], self.reg_sh[d]);
             }
             if ph + 1 == m.phases as usize {
                 self.phase = 0;
                 self.act.x = (self.act.x + 1) & self.coord_mask as u32;
-                self.act.z = (self.act.z.wrapping_add(self.act.dz) << self.z_sh) >> self.z_sh;
+                self.act.z = wrap_add(self.act.z, self.act.dz, self.z_sh);
                 self.act.count -= 1;
                 if self.act.count == 0 {
                     self.active = false;
@@ -733,7 +751,8 @@ impl Chip {
         if !f.last {
             return;
         }
-        let v = self.acc;
+        // The carried bits are the top bits of the register; the bits below load as zero.
+        let v = (self.acc & mask(f.bits)) << f.load_shift;
         self.acc = 0;
         match f.target {
             Target::Reg(r) => {
@@ -742,9 +761,16 @@ impl Chip {
             }
             Target::Z => self.pend.z = sext(v & mask(64 - self.z_sh), 64 - self.z_sh),
             Target::Dz => self.pend.dz = sext(v & mask(64 - self.z_sh), 64 - self.z_sh),
-            Target::Count => self.pend.count = (v & self.count_mask) as u32,
+            Target::Count => self.pend.count = v as u32,
         }
     }
+}
+
+/// One adder of the array: two's-complement sum of two registers at width `64 - sh`, wrapping
+/// (the carry out of the top bit is dropped). `sh` is `64 - width`.
+#[inline(always)]
+pub fn wrap_add(a: i64, b: i64, sh: u32) -> i64 {
+    (a.wrapping_add(b) << sh) >> sh
 }
 
 /// Totals of a run.
@@ -756,47 +782,62 @@ pub struct RunResult {
     pub truncated: bool,
 }
 
-/// Drive `words` onto the bus one per clock (as fast as the FIFO takes them), then assert
-/// end-of-stream and clock until the chip drains, or until `max_clocks`.
+/// The host side of the command bus: presents `words` one per clock, as fast as the FIFO
+/// takes them, then asserts end-of-stream. Resumable, so a caller can run in slices.
+#[derive(Debug, Clone)]
+pub struct Driver<'a> {
+    words: &'a [u64],
+    next: usize,
+}
+
+impl<'a> Driver<'a> {
+    pub fn new(words: &'a [u64]) -> Driver<'a> {
+        Driver { words, next: 0 }
+    }
+    /// Words accepted so far.
+    pub fn sent(&self) -> usize {
+        self.next
+    }
+    /// Clock the chip until it drains or `clocks` clocks have passed; true when drained.
+    #[inline]
+    pub fn run<P: Probe>(&mut self, chip: &mut Chip, probe: &mut P, clocks: u64) -> bool {
+        for _ in 0..clocks {
+            if chip.done() {
+                return true;
+            }
+            let bus = match self.words.get(self.next) {
+                Some(&data) => BusIn {
+                    valid: true,
+                    data,
+                    eos: false,
+                },
+                None => BusIn {
+                    valid: false,
+                    data: 0,
+                    eos: true,
+                },
+            };
+            if chip.step_probed(bus, probe) {
+                self.next += 1;
+            }
+        }
+        chip.done()
+    }
+}
+
+/// Drive `words` through the chip until it drains, or until `max_clocks`.
 pub fn run<P: Probe>(
     chip: &mut Chip,
     words: &[u64],
     probe: &mut P,
     max_clocks: Option<u64>,
 ) -> RunResult {
-    let mut i = 0usize;
-    let limit = max_clocks.unwrap_or(u64::MAX);
-    let start = chip.counters.clocks;
-    let mut truncated = false;
-    loop {
-        if chip.done() {
-            break;
-        }
-        if chip.counters.clocks - start >= limit {
-            truncated = true;
-            break;
-        }
-        let bus = if i < words.len() {
-            BusIn {
-                valid: true,
-                data: words[i],
-                eos: false,
-            }
-        } else {
-            BusIn {
-                valid: false,
-                data: 0,
-                eos: true,
-            }
-        };
-        if chip.step_probed(bus, probe) {
-            i += 1;
-        }
-    }
+    let mut d = Driver::new(words);
+    let done = d.run(chip, probe, max_clocks.unwrap_or(u64::MAX));
     RunResult {
         counters: chip.counters,
         status: chip.status,
-        truncated,
+        truncated: !done,
     }
 }
 
@@ -821,4 +862,5 @@ pub fn words_left_bits(spec: &Spec) -> u32 {
     bits_for(u64::from(
         1 + spec.words_for(spec.depth.width) + max_regs * spec.words_for(widest),
     ))
+    .max(1)
 }

@@ -21,7 +21,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 use shadelsi_raster::{Coverage, Span};
 use shadelsi_scene::{Material, ScreenScene};
-use shadelsi_spec::{Fixed, Mode, RegId, Spec};
+use shadelsi_spec::{Mode, RegId, Spec};
 
 /// How the host chooses the chip mode for a triangle: the mode whose `methods` lists the
 /// method, preferring one without the power table when the material has no specular term.
@@ -226,10 +226,16 @@ impl std::fmt::Display for SetupError {
 }
 impl std::error::Error for SetupError {}
 
-/// Forward-difference start values of one span for one channel, quantised.
-pub fn quantized_differences(p: &Poly2, f: &Fixed, y: u32, x_first: u32) -> [i64; 4] {
+/// Forward-difference start values of one span for one channel, as the register values the
+/// loads of the spec produce (rounded to nearest at each load's precision).
+pub fn quantized_differences(spec: &Spec, chan: u8, p: &Poly2, y: u32, x_first: u32) -> [i64; 4] {
     let d = p.span_differences(f64::from(y) + 0.5, f64::from(x_first) + 0.5);
-    d.map(|v| f.quantize(v))
+    let mut out = [0; 4];
+    for (k, o) in out.iter_mut().enumerate() {
+        let ld = spec.load_of(RegId { chan, idx: k as u8 });
+        *o = ld.to_register(ld.quantize(d[k]));
+    }
+    out
 }
 
 /// The triangle inputs of every triangle in scene order, with kai-smooth gradients.
@@ -316,7 +322,6 @@ pub fn setup(
         return Err(SetupError::NoMode(method));
     }
     let grads = prepare(scene, method);
-    let depth = spec.depth.fixed();
     let ops = &spec.opcodes;
     // Triangles in material order (stable), so each power table loads once.
     let mut order: Vec<(usize, usize)> = Vec::with_capacity(scene.triangle_count());
@@ -340,18 +345,20 @@ pub fn setup(
         let chan_poly = |c: u8| if c == 0 { Some(&ch.d) } else { ch.s.as_ref() };
         let mut enc = Encoder::new(spec);
         // TRI: dz then the mode's triangle registers (constant over the triangle).
-        let dz = depth.quantize(ch.z.c[1][0]);
+        let ldz = spec.load_dz();
+        let dzq = ldz.quantize(ch.z.c[1][0]);
+        let dz = ldz.to_register(dzq);
         enc.header(ops.tri, &[]);
-        enc.value(dz, depth.width);
+        enc.value(dzq, ldz.carried.width);
         let mut tri_values = Vec::new();
         for r in &mode.tri_regs {
-            let f = spec.channel(r.chan);
+            let ld = spec.load_of(*r);
             let v = chan_poly(r.chan).map_or(0.0, |p| methods_leading(p, r.idx));
-            let q = f.quantize(v);
-            enc.value(q, f.width);
+            let q = ld.quantize(v);
+            enc.value(q, ld.carried.width);
             tri_values.push(RegValue {
                 reg: r.name(),
-                value: q,
+                value: ld.to_register(q),
             });
         }
         let tri_words = enc.into_words();
@@ -372,21 +379,24 @@ pub fn setup(
                 let start = enc.len();
                 enc.header_xy(ops.span, x, s.y);
                 enc.header(0, &[(u64::from(last - x + 1), spec.frame.count_bits)]);
-                let zq = depth.quantize(ch.z.eval(f64::from(x) + 0.5, f64::from(s.y) + 0.5));
-                enc.value(zq, depth.width);
+                let lz = spec.load_z();
+                let zq = lz.quantize(ch.z.eval(f64::from(x) + 0.5, f64::from(s.y) + 0.5));
+                enc.value(zq, lz.carried.width);
                 let mut vals = Vec::new();
-                let mut cache: [Option<[i64; 4]>; 2] = [None, None];
+                let mut cache: [Option<[f64; 4]>; 2] = [None, None];
                 for r in &mode.span_regs {
-                    let f = spec.channel(r.chan);
+                    let ld = spec.load_of(*r);
                     let d = *cache[r.chan as usize].get_or_insert_with(|| {
-                        chan_poly(r.chan).map_or([0; 4], |p| quantized_differences(p, &f, s.y, x))
+                        chan_poly(r.chan).map_or([0.0; 4], |p| {
+                            p.span_differences(f64::from(s.y) + 0.5, f64::from(x) + 0.5)
+                        })
                     });
-                    let q = d[r.idx as usize];
-                    enc.value(q, f.width);
+                    let q = ld.quantize(d[r.idx as usize]);
+                    enc.value(q, ld.carried.width);
                     if opts.detail {
                         vals.push(RegValue {
                             reg: r.name(),
-                            value: q,
+                            value: ld.to_register(q),
                         });
                     }
                 }
@@ -395,7 +405,7 @@ pub fn setup(
                         y: s.y,
                         x_first: x,
                         x_last: last,
-                        z: zq,
+                        z: lz.to_register(zq),
                         values: vals,
                         words: hex(&enc.words()[start..], spec.bus.width),
                     });

@@ -111,6 +111,42 @@ pub const fn sext(v: u64, w: u32) -> i64 {
     ((v << sh) as i64) >> sh
 }
 
+/// A register load: the register's format, and the narrower format the command carries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Load {
+    /// The register.
+    pub reg: Fixed,
+    /// What the command carries: the top `width` bits of the register.
+    pub carried: Fixed,
+    /// Left shift from the carried value to the register (`reg.width - carried.width`).
+    pub shift: u32,
+}
+
+impl Load {
+    pub fn new(reg: Fixed, bits: u32) -> Load {
+        let shift = reg.width - bits;
+        Load {
+            reg,
+            carried: Fixed {
+                width: bits,
+                frac: reg.frac.saturating_sub(shift),
+                signed: reg.signed,
+            },
+            shift,
+        }
+    }
+    /// The carried integer for a real value: round to nearest at the carried precision.
+    pub fn quantize(&self, v: f64) -> i64 {
+        let k = (v * (2f64).powi(self.carried.frac as i32)).round();
+        let i = if k.is_finite() { k as i128 } else { 0 };
+        self.carried.wrap(i)
+    }
+    /// The register value a carried integer loads.
+    pub fn to_register(&self, carried: i64) -> i64 {
+        self.reg.wrap((carried as i128) << self.shift)
+    }
+}
+
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Clock {
@@ -169,6 +205,22 @@ impl Depth {
             signed: self.signed,
         }
     }
+}
+
+/// Load widths: how many of a register's top bits a TRI or SPAN command carries. The bits
+/// below are loaded as zero, so a load of `L` bits into a `W`-bit register with `F` fraction
+/// bits has `F - (W - L)` fraction bits of precision.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Loads {
+    /// Channel d: f, D1, D2, D3.
+    pub d: [u32; REGS_PER_CHANNEL],
+    /// Channel s: f, D1, D2, D3.
+    pub s: [u32; REGS_PER_CHANNEL],
+    /// Depth start value z.
+    pub z: u32,
+    /// Depth step dz.
+    pub dz: u32,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -272,6 +324,7 @@ pub struct Spec {
     pub frame: Frame,
     pub channels: Channels,
     pub depth: Depth,
+    pub loads: Loads,
     pub output: Output,
     pub opcodes: Opcodes,
     pub modes: Vec<ModeSpec>,
@@ -440,6 +493,29 @@ impl Spec {
         fixed("channels.d", &self.channels.d)?;
         fixed("channels.s", &self.channels.s)?;
         fixed("depth", &self.depth.fixed())?;
+        let mut loads: Vec<(String, u32, Fixed)> = Vec::new();
+        for (name, l, f) in [
+            ("loads.d", &self.loads.d, self.channels.d),
+            ("loads.s", &self.loads.s, self.channels.s),
+        ] {
+            for (i, b) in l.iter().enumerate() {
+                loads.push((format!("{name}[{i}]"), *b, f));
+            }
+        }
+        loads.push(("loads.z".into(), self.loads.z, self.depth.fixed()));
+        loads.push(("loads.dz".into(), self.loads.dz, self.depth.fixed()));
+        for (name, l, f) in loads {
+            let min = f.width - f.frac;
+            if l < min || l > f.width {
+                return Err(err(
+                    &name,
+                    format!(
+                        "expected a load width from {min} (every integer bit and the sign) to the register width {}, got {l}",
+                        f.width
+                    ),
+                ));
+            }
+        }
         if self.depth.zbuf_bits == 0 || self.depth.zbuf_bits > self.depth.frac.min(32) {
             return Err(err(
                 "depth.zbuf_bits",
@@ -703,6 +779,22 @@ impl Spec {
         } else {
             self.channels.s
         }
+    }
+
+    /// How a register is loaded: the format of the value the command carries (its top
+    /// `load` bits) and the shift that places it in the register.
+    pub fn load_of(&self, r: RegId) -> Load {
+        let f = self.channel(r.chan);
+        let l = if r.chan == 0 { self.loads.d } else { self.loads.s }[r.idx as usize];
+        Load::new(f, l)
+    }
+    /// How the depth start value is loaded.
+    pub fn load_z(&self) -> Load {
+        Load::new(self.depth.fixed(), self.loads.z)
+    }
+    /// How the depth step is loaded.
+    pub fn load_dz(&self) -> Load {
+        Load::new(self.depth.fixed(), self.loads.dz)
     }
 
     /// Bus words needed to carry one value of `width` bits.

@@ -1,0 +1,232 @@
+//! Exact tests of each mode: every pixel of a span against integer arithmetic done here, and
+//! the clock count of a whole run.
+
+mod common;
+use common::{loadable, loadable_dz, loadable_z, Enc};
+use shadelsi_hw::{err, run, Chip, NoProbe, Probe};
+use shadelsi_spec::{sext, Spec};
+
+/// Records frame-buffer writes (x, pix) from the snapshot.
+struct Writes {
+    idx: [usize; 4],
+    got: Vec<(u64, u64, u64)>,
+}
+impl Writes {
+    fn new(chip: &Chip) -> Self {
+        let find = |n: &str| chip.signals().iter().position(|s| s.name == n).unwrap();
+        Writes {
+            idx: [find("wr.valid"), find("wr.x"), find("wr.pix"), find("wr.pass")],
+            got: vec![],
+        }
+    }
+}
+impl Probe for Writes {
+    fn clock(&mut self, clock: u64, v: &[u64]) {
+        if v[self.idx[0]] == 1 && v[self.idx[3]] == 1 {
+            self.got.push((clock, v[self.idx[1]], v[self.idx[2]]));
+        }
+    }
+}
+
+/// The output rule of the spec, in integers, written out independently.
+fn out_pixel(spec: &Spec, fd: i64, fs: Option<i64>, ambient: i64, table: &[u32]) -> u64 {
+    let o = &spec.output;
+    let tap = if fd < 0 { 0 } else { fd >> (spec.channels.d.frac - o.frac) };
+    let tap = tap.min((1 << (o.pixel_bits + 1 + o.frac)) - 1);
+    let spec_term = match fs {
+        Some(fs) => {
+            let t = fs >> (spec.channels.s.frac - o.table_addr_bits - 1);
+            let idx = ((t + 1) >> 1).clamp(0, 1 << o.table_addr_bits);
+            (table[idx as usize] as i64) << (o.frac - o.table_frac)
+        }
+        None => 0,
+    };
+    let sum = ambient + tap + spec_term;
+    (((sum + (1 << (o.frac - 1))) >> o.frac) as u64).min((1 << o.pixel_bits) - 1)
+}
+
+fn check_mode(name: &str) {
+    let spec = Spec::builtin();
+    let mode = spec.mode_by_name(name).unwrap();
+    let d = spec.channels.d;
+    let s = spec.channels.s;
+    let n = 40u32;
+    // Start values: d rises from 10 LSB with curvature; s sweeps 0.7 .. 1.0.
+    let regs = loadable(&spec, [10.0, 3.1, 0.05, -0.002, 0.7, 0.01, 0.0004, -0.00001]);
+    let ambient = 0x123u32; // 18.1875 LSB in u8.4
+    let mut e = Enc::new(&spec);
+    e.frame(64, 4).ambient(ambient).mode(mode.code);
+    let table: Vec<u32> = (0..spec.output.table_len() as u32).map(|i| (i * 7) % 2000).collect();
+    if mode.specular_table {
+        for (i, v) in table.iter().enumerate() {
+            e.table(i as u32, *v);
+        }
+    }
+    let dz = loadable_dz(&spec, 0.001);
+    let z0 = loadable_z(&spec, 0.25);
+    e.tri(&mode, dz, &regs).span(&mode, 7, 2, n, z0, &regs);
+    let words = e.words.clone();
+    let mut chip = Chip::new(&spec, 64, 4);
+    let mut probe = Writes::new(&chip);
+    let r = run(&mut chip, &words, &mut probe, Some(1_000_000));
+    assert!(!r.truncated);
+    assert_eq!(r.status.errors, 0, "{}", r.status.describe());
+    assert_eq!(r.counters.pixels, u64::from(n));
+    assert_eq!(probe.got.len(), n as usize);
+
+    // Reference stepping in plain integers: f += D1; D1 += D2; D2 += D3 (old values).
+    let deg = mode.degree as usize;
+    let wrap = |v: i64, w: u32| sext(v as u64, w);
+    let mut dv = [regs[0], regs[1], regs[2], regs[3]];
+    let mut sv = [regs[4], regs[5], regs[6], regs[7]];
+    let cpp = mode.phases.len() as u64;
+    let first_clock = probe.got[0].0;
+    for (i, &(clock, x, pix)) in probe.got.iter().enumerate() {
+        assert_eq!(x, 7 + i as u64, "{name}: pixel address");
+        assert_eq!(clock, first_clock + i as u64 * cpp, "{name}: one pixel per {cpp} clocks");
+        let fs = mode.specular_table.then_some(sv[0]);
+        let want = out_pixel(&spec, dv[0], fs, ambient as i64, &table);
+        assert_eq!(pix, want, "{name}: pixel {i}");
+        for (c, w) in [(&mut dv, d.width), (&mut sv, s.width)] {
+            for k in 0..deg {
+                c[k] = wrap(c[k].wrapping_add(c[k + 1]), w);
+            }
+        }
+    }
+    // The frame buffer holds the same pixels.
+    for &(_, x, pix) in &probe.got {
+        assert_eq!(u64::from(chip.frame_buffer()[2 * 64 + x as usize]), pix);
+    }
+}
+
+#[test]
+fn linear_mode_exact() {
+    check_mode("linear");
+}
+#[test]
+fn quad2_mode_exact() {
+    check_mode("quad2");
+}
+#[test]
+fn cubic1_mode_exact() {
+    check_mode("cubic1");
+}
+#[test]
+fn cubic2_mode_exact() {
+    check_mode("cubic2");
+}
+
+#[test]
+fn clock_count_of_a_single_linear_span() {
+    let spec = Spec::builtin();
+    let mode = spec.mode_by_name("linear").unwrap();
+    let regs = loadable(&spec, [100.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let mut e = Enc::new(&spec);
+    e.frame(64, 1).ambient(0).mode(mode.code).tri(&mode, 0, &regs).span(&mode, 0, 0, 20, 0, &regs);
+    let words = e.words.len() as u64;
+    let mut chip = Chip::new(&spec, 64, 1);
+    let r = run(&mut chip, &e.words, &mut NoProbe, None);
+    // Word i is accepted in clock i and decoded in clock i + 1; the span is ready after the
+    // clock that decodes its last word, moves to the array one clock later, and its N pixels
+    // leave the array one per clock; each is written two clocks later (output stage, writer).
+    // So the last write is in clock (words + 1) + 1 + N + 2 - 1 and the run takes one more.
+    assert_eq!(r.counters.clocks, words + 1 + 1 + 20 + 2);
+    assert_eq!(r.counters.busy_clocks, 20);
+    assert_eq!(r.counters.pixels_written, 20);
+    assert_eq!(r.counters.words, words);
+}
+
+#[test]
+fn back_to_back_spans_switch_without_a_bubble() {
+    // Two long spans: the second's words arrive while the first renders, so the array never
+    // idles between them.
+    let spec = Spec::builtin();
+    let mode = spec.mode_by_name("quad2").unwrap();
+    let regs = [0i64; 8];
+    let mut e = Enc::new(&spec);
+    e.frame(256, 2).mode(mode.code).tri(&mode, 0, &regs);
+    e.span(&mode, 0, 0, 100, 0, &regs);
+    let first = e.words.len() as u64;
+    e.span(&mode, 0, 1, 100, 0, &regs);
+    let mut chip = Chip::new(&spec, 256, 2);
+    let r = run(&mut chip, &e.words, &mut NoProbe, None);
+    assert_eq!(r.counters.busy_clocks, 200);
+    assert_eq!(r.counters.spans, 2);
+    // Stall clocks are only those before the first span: its last word (word first - 1) is
+    // decoded in clock `first` and the span moves to the array at the end of clock first + 1.
+    // Then 200 busy clocks, then two clocks to drain the output stage and the writer.
+    assert_eq!(first, 16, "FRAME, MODE, TRI 1+2+2+2, SPAN 2+1+4x1 words");
+    assert_eq!(r.counters.stall_clocks, first + 2, "{:?}", r.counters);
+    assert_eq!(r.counters.idle_clocks, 2);
+    assert_eq!(r.counters.clocks, first + 2 + 200 + 2);
+}
+
+#[test]
+fn unknown_opcode_sets_the_flag_and_is_skipped() {
+    let spec = Spec::builtin();
+    let mode = spec.mode_by_name("linear").unwrap();
+    let regs = loadable(&spec, [50.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let mut e = Enc::new(&spec);
+    e.frame(8, 1);
+    e.raw(0xF << (spec.bus.width - spec.bus.opcode_bits));
+    e.mode(mode.code).tri(&mode, 0, &regs).span(&mode, 0, 0, 4, 0, &regs);
+    let mut chip = Chip::new(&spec, 8, 1);
+    let r = run(&mut chip, &e.words, &mut NoProbe, None);
+    assert_eq!(r.status.errors, err::OPCODE);
+    let (flag, word, _) = r.status.first_error.unwrap();
+    assert_eq!(flag, err::OPCODE);
+    assert_eq!(word, 2, "the flag names the word index (the FIFO had taken two words)");
+    assert_eq!(r.counters.pixels, 4, "decoding resumes at the next word");
+    assert!(r.status.describe().contains("opcode"));
+}
+
+#[test]
+fn truncated_command_sets_the_flag() {
+    let spec = Spec::builtin();
+    let mode = spec.mode_by_name("linear").unwrap();
+    let regs = [0i64; 8];
+    let mut e = Enc::new(&spec);
+    e.frame(8, 1).mode(mode.code).tri(&mode, 0, &regs).span(&mode, 0, 0, 4, 0, &regs);
+    e.words.pop();
+    let mut chip = Chip::new(&spec, 8, 1);
+    let r = run(&mut chip, &e.words, &mut NoProbe, Some(10_000));
+    assert!(!r.truncated, "the chip must drain, not hang");
+    assert_eq!(r.status.errors, err::TRUNCATED);
+    assert_eq!(r.counters.pixels, 0);
+}
+
+#[test]
+fn bad_mode_and_bad_span_set_their_flags() {
+    let spec = Spec::builtin();
+    let mode = spec.mode_by_name("linear").unwrap();
+    let regs = [0i64; 8];
+    let mut e = Enc::new(&spec);
+    e.frame(8, 1).mode(7).mode(mode.code).tri(&mode, 0, &regs).span(&mode, 0, 0, 0, 0, &regs);
+    let mut chip = Chip::new(&spec, 8, 1);
+    let r = run(&mut chip, &e.words, &mut NoProbe, Some(10_000));
+    assert_eq!(r.status.errors, err::MODE | err::SPAN);
+    assert_eq!(r.counters.pixels, 0);
+    // A span running past the frame is clipped by the writer and flagged.
+    let mut e = Enc::new(&spec);
+    e.frame(8, 1).mode(mode.code).tri(&mode, 0, &regs).span(&mode, 6, 0, 4, 0, &regs);
+    let mut chip = Chip::new(&spec, 8, 1);
+    let r = run(&mut chip, &e.words, &mut NoProbe, Some(10_000));
+    assert_eq!(r.status.errors, err::ADDR);
+    assert_eq!(r.counters.pixels_written, 2);
+}
+
+#[test]
+fn depth_test_keeps_the_nearer_pixel() {
+    let spec = Spec::builtin();
+    let mode = spec.mode_by_name("linear").unwrap();
+    let near = loadable(&spec, [200.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let far = loadable(&spec, [50.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let mut e = Enc::new(&spec);
+    e.frame(8, 1).mode(mode.code).tri(&mode, 0, &near);
+    e.span(&mode, 0, 0, 4, loadable_z(&spec, 0.75), &near);
+    e.tri(&mode, 0, &far).span(&mode, 2, 0, 4, loadable_z(&spec, 0.25), &far);
+    let mut chip = Chip::new(&spec, 8, 1);
+    let r = run(&mut chip, &e.words, &mut NoProbe, None);
+    assert_eq!(r.counters.depth_fail, 2);
+    assert_eq!(&chip.frame_buffer()[..8], &[200, 200, 200, 200, 50, 50, 0, 0]);
+}
