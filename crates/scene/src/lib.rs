@@ -1,1 +1,254 @@
-//! placeholder
+//! Scenes for shadelsi: the JSON scene format, the built-in scenes, and their reduction to
+//! screen-space triangles with unit vertex normals, one directional light and materials.
+//!
+//! Screen space: x to the right and y downward, in pixels; pixel (i, j) has its centre at
+//! (i + 0.5, j + 0.5); z grows toward the viewer. The viewer looks along -z, so V = (0, 0, 1)
+//! and H = normalise(L + V). Shading is interpolated in screen space, as the chips of the era
+//! did.
+//!
+//! The format is documented in `docs/scene-format.md`. In short: [`load`] or [`parse`] a JSON
+//! scene file, [`builtin`] a named scene (see [`builtin_list`]; each is a JSON file under
+//! `crates/scene/scenes/`, parsed by the same code), or [`resolve`] either. Errors
+//! ([`SceneError`]) name the file and the place: a line and column for JSON that does not parse
+//! or does not fit the format, a field path like `meshes[0].screen_triangles.indices[3][1]`
+//! for a value that is not allowed. [`stress_scene`] makes a large synthetic scene for
+//! benchmarks.
+//!
+//! Camera meshes are back-face culled; triangles with a vertex outside the near/far range are
+//! dropped, not clipped; both are reported in [`ScreenScene::warnings`]. Front faces of camera
+//! meshes appear counter-clockwise on screen (negative signed area with y down).
+//!
+//! This crate must not depend on the raster, setup, hw, reference, trace or CLI crates.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+mod build;
+mod camera;
+mod error;
+mod format;
+mod jsonpath;
+pub mod math;
+mod obj;
+mod shapes;
+mod stress;
+
+pub use build::{coord_bits, default_material, max_frame_side, MAX_MESH_TRIANGLES};
+pub use error::SceneError;
+use math::{add, normalize};
+pub use stress::stress_scene;
+
+/// A material: `I = ambient + diffuse * max(0, N.L) + specular * max(0, N.H)^shininess`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    pub ambient: f64,
+    pub diffuse: f64,
+    pub specular: f64,
+    pub shininess: f64,
+    /// Optional colour ramp for RGB output: colours (0..=255) at evenly spaced intensities
+    /// from 0 to 1, linearly interpolated.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ramp: Option<Vec<[u8; 3]>>,
+}
+
+impl Material {
+    /// Intensity in [0, 1] before clamping, from the two dot products.
+    pub fn intensity(&self, nl: f64, nh: f64) -> f64 {
+        self.ambient + self.diffuse * nl.max(0.0) + self.specular * nh.max(0.0).powf(self.shininess)
+    }
+}
+
+/// The 8-bit pixel value of an intensity: nearest integer to 255 * clamp(I, 0, 1).
+pub fn pixel_value(i: f64) -> u8 {
+    (255.0 * i.clamp(0.0, 1.0)).round() as u8
+}
+
+/// A mesh in screen space. Vertices are shared by index within a mesh (kai-smooth uses that
+/// adjacency).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScreenMesh {
+    /// Screen positions (x, y in pixels; z depth in [0, 1], larger is nearer).
+    pub positions: Vec<[f64; 3]>,
+    /// Unit vertex normals in the screen (camera) frame.
+    pub normals: Vec<[f64; 3]>,
+    /// Triangles as vertex indices, in input order.
+    pub triangles: Vec<[u32; 3]>,
+    /// Index into [`ScreenScene::materials`].
+    pub material: usize,
+}
+
+/// A scene reduced to what the host setup and the reference renderer need.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScreenScene {
+    pub name: String,
+    pub width: u32,
+    pub height: u32,
+    /// Unit direction from the surface toward the light.
+    pub light: [f64; 3],
+    /// Unit halfway vector normalise(L + V), V = (0, 0, 1).
+    pub halfway: [f64; 3],
+    pub materials: Vec<Material>,
+    pub meshes: Vec<ScreenMesh>,
+    /// Warnings produced while building (culled or degenerate input, and so on).
+    pub warnings: Vec<String>,
+}
+
+impl ScreenScene {
+    /// Total triangles over all meshes.
+    pub fn triangle_count(&self) -> usize {
+        self.meshes.iter().map(|m| m.triangles.len()).sum()
+    }
+}
+
+/// The halfway vector for a light direction, with V = (0, 0, 1).
+pub fn halfway(light: [f64; 3]) -> [f64; 3] {
+    normalize(add(light, [0.0, 0.0, 1.0])).unwrap_or([0.0, 0.0, 1.0])
+}
+
+/// The scene used when none is named.
+pub const DEFAULT_SCENE: &str = "default";
+
+/// Built-in scenes: name, one-line description, JSON text.
+const BUILTINS: &[(&str, &str, &str)] = &[
+    (
+        "default",
+        "smooth icosphere (2 subdivisions) with a clear specular highlight, perspective",
+        include_str!("../scenes/default.json"),
+    ),
+    (
+        "coarse",
+        "coarse icosphere (1 subdivision), orthographic, filling the frame: Mach bands plain",
+        include_str!("../scenes/coarse.json"),
+    ),
+    (
+        "torus",
+        "tilted torus whose near side hides part of its far side (depth test)",
+        include_str!("../scenes/torus.json"),
+    ),
+    (
+        "matte",
+        "capped cylinder on its side, no specular term (the diffuse-only cubic mode)",
+        include_str!("../scenes/matte.json"),
+    ),
+    (
+        "two-materials",
+        "two overlapping spheres with different materials (shininess 8 and 60)",
+        include_str!("../scenes/two-materials.json"),
+    ),
+    (
+        "triangle",
+        "one screen-space triangle, 64x48: the raw example of the format",
+        include_str!("../scenes/triangle.json"),
+    ),
+];
+
+/// Built-in scene names with a one-line description each.
+pub fn builtin_list() -> Vec<(&'static str, &'static str)> {
+    BUILTINS.iter().map(|&(n, d, _)| (n, d)).collect()
+}
+
+/// The JSON text of a built-in scene (an example of the format).
+pub fn builtin_json(name: &str) -> Option<&'static str> {
+    BUILTINS.iter().find(|b| b.0 == name).map(|b| b.2)
+}
+
+/// A built-in scene by name, parsed from its JSON text by [`parse`].
+pub fn builtin(name: &str) -> Option<ScreenScene> {
+    let text = builtin_json(name)?;
+    parse(text, &format!("scenes/{name}.json"), Path::new(".")).ok()
+}
+
+/// Load a scene file. OBJ paths in it are relative to the file's directory.
+pub fn load(path: &Path) -> Result<ScreenScene, SceneError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
+        file: file.clone(),
+        source,
+    })?;
+    let base = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    parse(&text, &file, base)
+}
+
+/// Parse scene text. `file` names the text in messages (and gives the default scene name,
+/// its stem); OBJ paths are relative to `base_dir`.
+pub fn parse(text: &str, file: &str, base_dir: &Path) -> Result<ScreenScene, SceneError> {
+    // serde would also take a struct written as an array; a scene is an object.
+    if let Some((i, c)) = text.char_indices().find(|(_, c)| !c.is_whitespace()) {
+        if c != '{' {
+            let line = text[..i].matches('\n').count() + 1;
+            let column = text[..i]
+                .rsplit('\n')
+                .next()
+                .map_or(0, |l| l.chars().count())
+                + 1;
+            return Err(SceneError::Format {
+                file: file.to_string(),
+                line,
+                column,
+                message: "expected a scene object `{ ... }`".to_string(),
+            });
+        }
+    }
+    let raw: format::SceneFile =
+        serde_json::from_str(text).map_err(|e| json_error(&e, text, file))?;
+    let stem = Path::new(file)
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| file.to_string());
+    build::build(raw, file, base_dir, &stem)
+}
+
+/// A built-in scene name, else a scene file path. Built-in names win over files of the same
+/// name.
+pub fn resolve(name_or_path: &str) -> Result<ScreenScene, SceneError> {
+    if let Some(s) = builtin(name_or_path) {
+        return Ok(s);
+    }
+    let path = Path::new(name_or_path);
+    if path.is_file() {
+        return load(path);
+    }
+    Err(SceneError::UnknownScene {
+        name: name_or_path.to_string(),
+        builtins: BUILTINS.iter().map(|b| b.0.to_string()).collect(),
+    })
+}
+
+fn json_error(e: &serde_json::Error, text: &str, file: &str) -> SceneError {
+    let (line, column) = (e.line(), e.column());
+    let full = e.to_string();
+    let suffix = format!(" at line {line} column {column}");
+    let message = full.strip_suffix(&suffix).unwrap_or(&full).to_string();
+    if message.starts_with("number out of range") {
+        if let Some(bad) = jsonpath::first_nonfinite_number(text) {
+            return SceneError::Field {
+                file: file.to_string(),
+                field: bad.path,
+                message: format!(
+                    "number `{}` is out of range (not a finite 64-bit float) at line {}, \
+                     column {}",
+                    bad.text, bad.line, bad.column
+                ),
+            };
+        }
+    }
+    match e.classify() {
+        serde_json::error::Category::Data => SceneError::Format {
+            file: file.to_string(),
+            line,
+            column,
+            message,
+        },
+        _ => SceneError::Syntax {
+            file: file.to_string(),
+            line,
+            column,
+            message,
+        },
+    }
+}

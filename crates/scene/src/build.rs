@@ -1,0 +1,676 @@
+//! From the parsed file to a [`ScreenScene`]: semantic checks with field paths, procedural
+//! and OBJ meshes, transforms, the camera, culling, and the projection to screen space.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::OnceLock;
+
+use crate::camera::{Camera, Projection};
+use crate::error::SceneError;
+use crate::format::{
+    CameraDef, CylinderDef, IcosphereDef, MeshDef, ObjDef, PlaneDef, ScaleDef, SceneFile,
+    ScreenTrianglesDef, TorusDef, TransformDef, UvSphereDef,
+};
+use crate::math::{normalize, V3};
+use crate::shapes::{self, WorldMesh};
+use crate::{halfway, Material, ScreenMesh, ScreenScene};
+
+/// Width of the chip's screen coordinates, from the built-in hw-spec (`frame.coord_bits`).
+pub fn coord_bits() -> u32 {
+    static BITS: OnceLock<u32> = OnceLock::new();
+    *BITS.get_or_init(|| shadelsi_spec::Spec::builtin().frame.coord_bits.clamp(1, 31))
+}
+
+/// Largest frame side, `2^coord_bits - 1` (4095 for 12-bit screen coordinates).
+pub fn max_frame_side() -> u32 {
+    (1u32 << coord_bits()) - 1
+}
+/// Most triangles one procedural mesh may have.
+pub const MAX_MESH_TRIANGLES: u64 = 1 << 22;
+
+/// Material used by meshes that name none when the file has no top-level `material`.
+pub fn default_material() -> Material {
+    Material {
+        ambient: 0.1,
+        diffuse: 0.7,
+        specular: 0.4,
+        shininess: 20.0,
+        ramp: None,
+    }
+}
+
+struct Ctx<'a> {
+    file: &'a str,
+}
+
+impl Ctx<'_> {
+    fn err(&self, field: impl Into<String>, message: impl std::fmt::Display) -> SceneError {
+        SceneError::field_err(self.file, field, message)
+    }
+
+    fn finite(&self, field: &str, v: f64) -> Result<f64, SceneError> {
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(self.err(field, format!("{v} is not a finite number")))
+        }
+    }
+
+    fn positive(&self, field: &str, v: f64) -> Result<f64, SceneError> {
+        self.finite(field, v)?;
+        if v > 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(field, format!("must be greater than 0, got {v}")))
+        }
+    }
+
+    fn non_negative(&self, field: &str, v: f64) -> Result<f64, SceneError> {
+        self.finite(field, v)?;
+        if v >= 0.0 {
+            Ok(v)
+        } else {
+            Err(self.err(field, format!("must be 0 or more, got {v}")))
+        }
+    }
+
+    fn count(&self, field: &str, v: u32, lo: u32, hi: u32) -> Result<u32, SceneError> {
+        if (lo..=hi).contains(&v) {
+            Ok(v)
+        } else {
+            Err(self.err(field, format!("must be {lo}..={hi}, got {v}")))
+        }
+    }
+
+    fn vector(&self, field: &str, v: V3) -> Result<V3, SceneError> {
+        for (k, c) in v.iter().enumerate() {
+            self.finite(&format!("{field}[{k}]"), *c)?;
+        }
+        Ok(v)
+    }
+
+    fn unit(&self, field: &str, v: V3, what: &str) -> Result<V3, SceneError> {
+        self.vector(field, v)?;
+        normalize(v).ok_or_else(|| self.err(field, format!("zero-length {what}")))
+    }
+
+    fn material(&self, field: &str, m: &Material) -> Result<(), SceneError> {
+        self.non_negative(&format!("{field}.ambient"), m.ambient)?;
+        self.non_negative(&format!("{field}.diffuse"), m.diffuse)?;
+        self.non_negative(&format!("{field}.specular"), m.specular)?;
+        self.non_negative(&format!("{field}.shininess"), m.shininess)?;
+        if let Some(r) = &m.ramp {
+            if r.len() < 2 {
+                return Err(self.err(
+                    format!("{field}.ramp"),
+                    format!(
+                        "a colour ramp needs at least 2 colours (for intensity 0 and 1), got {}",
+                        r.len()
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn camera(
+        &self,
+        def: &Option<CameraDef>,
+        width: u32,
+        height: u32,
+    ) -> Result<Camera, SceneError> {
+        let def = def
+            .clone()
+            .unwrap_or_else(|| CameraDef::Perspective(Default::default()));
+        let (base, eye, target, up, near, far) = match &def {
+            CameraDef::Perspective(p) => {
+                ("camera.perspective", p.eye, p.target, p.up, p.near, p.far)
+            }
+            CameraDef::Orthographic(o) => {
+                ("camera.orthographic", o.eye, o.target, o.up, o.near, o.far)
+            }
+        };
+        let f = |s: &str| format!("{base}.{s}");
+        self.vector(&f("eye"), eye)?;
+        self.vector(&f("target"), target)?;
+        self.vector(&f("up"), up)?;
+        self.finite(&f("near"), near)?;
+        self.finite(&f("far"), far)?;
+        let (right, true_up, forward) =
+            Camera::frame(eye, target, up).map_err(|(field, msg)| self.err(f(field), msg))?;
+        let projection = match &def {
+            CameraDef::Perspective(p) => {
+                self.positive(&f("near"), near)?;
+                let fov = self.finite(&f("fov_y_deg"), p.fov_y_deg)?;
+                if !(fov > 0.0 && fov < 180.0) {
+                    return Err(self.err(
+                        f("fov_y_deg"),
+                        format!("must be between 0 and 180 degrees (exclusive), got {fov}"),
+                    ));
+                }
+                let focal = height as f64 / 2.0 / (fov.to_radians() / 2.0).tan();
+                Projection::Perspective { focal }
+            }
+            CameraDef::Orthographic(o) => {
+                let h = self.positive(&f("height"), o.height)?;
+                Projection::Orthographic {
+                    scale: height as f64 / h,
+                }
+            }
+        };
+        if far <= near {
+            return Err(self.err(
+                f("far"),
+                format!("must be greater than near ({near}), got {far}"),
+            ));
+        }
+        Ok(Camera {
+            eye,
+            right,
+            up: true_up,
+            forward,
+            near,
+            far,
+            projection,
+            cx: width as f64 / 2.0,
+            cy: height as f64 / 2.0,
+        })
+    }
+}
+
+/// One mesh's kind, borrowed from its definition.
+enum Kind<'a> {
+    UvSphere(&'a UvSphereDef),
+    Icosphere(&'a IcosphereDef),
+    Torus(&'a TorusDef),
+    Cylinder(&'a CylinderDef),
+    Plane(&'a PlaneDef),
+    Obj(&'a ObjDef),
+    Screen(&'a ScreenTrianglesDef),
+}
+
+/// The kinds present in a mesh definition, with their field names.
+fn kinds(m: &MeshDef) -> Vec<(&'static str, Kind<'_>)> {
+    let mut v = Vec::new();
+    if let Some(d) = &m.uv_sphere {
+        v.push(("uv_sphere", Kind::UvSphere(d)));
+    }
+    if let Some(d) = &m.icosphere {
+        v.push(("icosphere", Kind::Icosphere(d)));
+    }
+    if let Some(d) = &m.torus {
+        v.push(("torus", Kind::Torus(d)));
+    }
+    if let Some(d) = &m.cylinder {
+        v.push(("cylinder", Kind::Cylinder(d)));
+    }
+    if let Some(d) = &m.plane {
+        v.push(("plane", Kind::Plane(d)));
+    }
+    if let Some(d) = &m.obj {
+        v.push(("obj", Kind::Obj(d)));
+    }
+    if let Some(d) = &m.screen_triangles {
+        v.push(("screen_triangles", Kind::Screen(d)));
+    }
+    v
+}
+
+const KINDS: &str =
+    "`uv_sphere`, `icosphere`, `torus`, `cylinder`, `plane`, `obj` or `screen_triangles`";
+
+/// The whole scene.
+pub(crate) fn build(
+    sf: SceneFile,
+    file: &str,
+    base_dir: &Path,
+    default_name: &str,
+) -> Result<ScreenScene, SceneError> {
+    let cx = Ctx { file };
+    let max = max_frame_side();
+    for (field, v) in [("width", sf.width), ("height", sf.height)] {
+        if !(1..=max).contains(&v) {
+            return Err(cx.err(
+                field,
+                format!(
+                    "{v} is out of range: must be 1..={max} (the chip's screen coordinates are \
+                     {} bits)",
+                    coord_bits()
+                ),
+            ));
+        }
+    }
+    let (width, height) = (sf.width, sf.height);
+
+    // Materials: index 0 is the default, then the named ones in name order.
+    let mut materials = Vec::new();
+    match &sf.material {
+        Some(m) => {
+            cx.material("material", m)?;
+            materials.push(m.clone());
+        }
+        None => materials.push(default_material()),
+    }
+    let mut by_name = BTreeMap::new();
+    for (name, m) in &sf.materials {
+        cx.material(&format!("materials.{name}"), m)?;
+        by_name.insert(name.clone(), materials.len());
+        materials.push(m.clone());
+    }
+
+    let light = cx.unit("light.direction", sf.light.direction, "light direction")?;
+
+    // Light and normals are in world space when a camera is involved.
+    let world = sf.camera.is_some() || sf.meshes.iter().any(|m| m.screen_triangles.is_none());
+    let camera = if world {
+        Some(cx.camera(&sf.camera, width, height)?)
+    } else {
+        None
+    };
+
+    let mut meshes = Vec::new();
+    let mut warnings = Vec::new();
+    if sf.meshes.is_empty() {
+        warnings.push("the scene has no meshes".to_string());
+    }
+    for (i, def) in sf.meshes.iter().enumerate() {
+        let base = format!("meshes[{i}]");
+        let mut kinds = kinds(def);
+        let (kind, what) = match kinds.as_slice() {
+            [_] => kinds.remove(0),
+            [] => return Err(cx.err(base, format!("a mesh needs one of {KINDS}; found none"))),
+            [(a, _), (b, _), ..] => {
+                return Err(cx.err(
+                    base,
+                    format!("a mesh has exactly one of {KINDS}; found both `{a}` and `{b}`"),
+                ))
+            }
+        };
+        let material = match &def.material {
+            None => 0,
+            Some(name) => *by_name.get(name).ok_or_else(|| {
+                let known: Vec<String> = by_name.keys().map(|k| format!("`{k}`")).collect();
+                cx.err(
+                    format!("{base}.material"),
+                    format!(
+                        "unknown material `{name}` (named materials: {})",
+                        if known.is_empty() {
+                            "none".to_string()
+                        } else {
+                            known.join(", ")
+                        }
+                    ),
+                )
+            })?,
+        };
+        let label = format!("{base} ({kind})");
+
+        if let Kind::Screen(st) = what {
+            if def.transform.is_some() {
+                return Err(cx.err(
+                    format!("{base}.transform"),
+                    "screen_triangles are already in screen space and take no transform",
+                ));
+            }
+            let mesh = screen_triangles(
+                &cx,
+                &base,
+                st,
+                material,
+                width,
+                height,
+                &label,
+                &mut warnings,
+            )?;
+            meshes.push(mesh);
+            continue;
+        }
+
+        let mut wm = match what {
+            Kind::Screen(_) => continue,
+            Kind::UvSphere(d) => {
+                let f = |s: &str| format!("{base}.uv_sphere.{s}");
+                let r = cx.positive(&f("radius"), d.radius)?;
+                let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
+                let n = cx.count(&f("rings"), d.rings, 2, 4096)?;
+                limit(&cx, &base, shapes::uv_sphere_triangles(s, n))?;
+                shapes::uv_sphere(r, s, n)
+            }
+            Kind::Icosphere(d) => {
+                let f = |s: &str| format!("{base}.icosphere.{s}");
+                let r = cx.positive(&f("radius"), d.radius)?;
+                let n = cx.count(&f("subdivisions"), d.subdivisions, 0, 8)?;
+                limit(&cx, &base, shapes::icosphere_triangles(n))?;
+                shapes::icosphere(r, n)
+            }
+            Kind::Torus(d) => {
+                let f = |s: &str| format!("{base}.torus.{s}");
+                let big = cx.positive(&f("major_radius"), d.major_radius)?;
+                let small = cx.positive(&f("minor_radius"), d.minor_radius)?;
+                let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
+                let t = cx.count(&f("sides"), d.sides, 3, 4096)?;
+                limit(&cx, &base, shapes::torus_triangles(s, t))?;
+                shapes::torus(big, small, s, t)
+            }
+            Kind::Cylinder(d) => {
+                let f = |s: &str| format!("{base}.cylinder.{s}");
+                let r = cx.positive(&f("radius"), d.radius)?;
+                let h = cx.positive(&f("height"), d.height)?;
+                let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
+                limit(&cx, &base, shapes::cylinder_triangles(s, d.caps))?;
+                shapes::cylinder(r, h, s, d.caps)
+            }
+            Kind::Plane(d) => {
+                let f = |s: &str| format!("{base}.plane.{s}");
+                let w = cx.positive(&format!("{}[0]", f("size")), d.size[0])?;
+                let h = cx.positive(&format!("{}[1]", f("size")), d.size[1])?;
+                let nx = cx.count(&format!("{}[0]", f("divisions")), d.divisions[0], 1, 4096)?;
+                let ny = cx.count(&format!("{}[1]", f("divisions")), d.divisions[1], 1, 4096)?;
+                limit(&cx, &base, shapes::plane_triangles(nx, ny))?;
+                shapes::plane([w, h], [nx, ny])
+            }
+            Kind::Obj(d) => {
+                let (m, w) = crate::obj::load(file, &format!("{base}.obj"), base_dir, d)?;
+                warnings.extend(w.into_iter().map(|w| format!("{label}: {w}")));
+                m
+            }
+        };
+        if let Some(t) = &def.transform {
+            transform(&cx, &format!("{base}.transform"), &mut wm, t)?;
+        }
+        if wm.positions.iter().flatten().any(|c| !c.is_finite()) {
+            let field = match def.transform {
+                Some(_) => format!("{base}.transform"),
+                None => base.clone(),
+            };
+            return Err(cx.err(
+                field,
+                "the coordinates are too large (not finite after the transform)",
+            ));
+        }
+        let camera = camera
+            .as_ref()
+            .ok_or_else(|| cx.err(&base, "internal: no camera"))?;
+        let mesh = project(
+            &cx,
+            &base,
+            &label,
+            &wm,
+            camera,
+            material,
+            width,
+            height,
+            &mut warnings,
+        )?;
+        meshes.push(mesh);
+    }
+
+    let light = match &camera {
+        Some(c) => normalize(c.direction_to_screen(light)).unwrap_or(light),
+        None => light,
+    };
+    Ok(ScreenScene {
+        name: sf.name.unwrap_or_else(|| default_name.to_string()),
+        width,
+        height,
+        light,
+        halfway: halfway(light),
+        materials,
+        meshes,
+        warnings,
+    })
+}
+
+fn limit(cx: &Ctx, base: &str, n: u64) -> Result<(), SceneError> {
+    if n > MAX_MESH_TRIANGLES {
+        Err(cx.err(
+            base,
+            format!(
+                "would make {n} triangles, more than the limit of {MAX_MESH_TRIANGLES} per mesh"
+            ),
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+fn rotate(v: V3, rad: V3) -> V3 {
+    let (sx, cx) = rad[0].sin_cos();
+    let (sy, cy) = rad[1].sin_cos();
+    let (sz, cz) = rad[2].sin_cos();
+    // About X, then Y, then Z.
+    let v = [v[0], cx * v[1] - sx * v[2], sx * v[1] + cx * v[2]];
+    let v = [cy * v[0] + sy * v[2], v[1], -sy * v[0] + cy * v[2]];
+    [cz * v[0] - sz * v[1], sz * v[0] + cz * v[1], v[2]]
+}
+
+/// Scale, rotate (X, then Y, then Z), translate. Normals by the inverse transpose; a
+/// mirroring scale reverses the winding so that front faces stay front faces.
+fn transform(cx: &Ctx, base: &str, m: &mut WorldMesh, t: &TransformDef) -> Result<(), SceneError> {
+    let translate = cx.vector(&format!("{base}.translate"), t.translate)?;
+    let rot = cx
+        .vector(&format!("{base}.rotate_deg"), t.rotate_deg)?
+        .map(f64::to_radians);
+    let s = match t.scale {
+        ScaleDef::Uniform(s) => {
+            let f = format!("{base}.scale");
+            cx.finite(&f, s)?;
+            if s == 0.0 {
+                return Err(cx.err(f, "a scale of 0 flattens the mesh"));
+            }
+            [s; 3]
+        }
+        ScaleDef::PerAxis(v) => {
+            for (k, c) in v.iter().enumerate() {
+                let f = format!("{base}.scale[{k}]");
+                cx.finite(&f, *c)?;
+                if *c == 0.0 {
+                    return Err(cx.err(f, "a scale of 0 flattens the mesh"));
+                }
+            }
+            v
+        }
+    };
+    for p in &mut m.positions {
+        let q = rotate([p[0] * s[0], p[1] * s[1], p[2] * s[2]], rot);
+        *p = [
+            q[0] + translate[0],
+            q[1] + translate[1],
+            q[2] + translate[2],
+        ];
+    }
+    for n in &mut m.normals {
+        let q = rotate([n[0] / s[0], n[1] / s[1], n[2] / s[2]], rot);
+        *n = normalize(q).unwrap_or(*n);
+    }
+    if s[0] * s[1] * s[2] < 0.0 {
+        for t in &mut m.triangles {
+            t.swap(1, 2);
+        }
+    }
+    Ok(())
+}
+
+/// Signed doubled area in screen coordinates (y down): negative for a triangle that appears
+/// counter-clockwise on the screen, which is how a front face (counter-clockwise seen from
+/// outside) appears.
+pub(crate) fn screen_area2(a: V3, b: V3, c: V3) -> f64 {
+    (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+}
+
+fn inside_frame(p: V3, width: u32, height: u32) -> bool {
+    p[0] >= 0.0 && p[0] <= width as f64 && p[1] >= 0.0 && p[1] <= height as f64
+}
+
+#[allow(clippy::too_many_arguments)]
+fn project(
+    cx: &Ctx,
+    base: &str,
+    label: &str,
+    m: &WorldMesh,
+    camera: &Camera,
+    material: usize,
+    width: u32,
+    height: u32,
+    warnings: &mut Vec<String>,
+) -> Result<ScreenMesh, SceneError> {
+    let depth: Vec<f64> = m.positions.iter().map(|&p| camera.depth(p)).collect();
+    let screen: Vec<Option<V3>> = m.positions.iter().map(|&p| camera.project(p)).collect();
+    let (mut near, mut far, mut culled, mut outside) = (0usize, 0usize, 0usize, 0usize);
+    let mut remap = vec![u32::MAX; m.positions.len()];
+    let mut out = ScreenMesh {
+        positions: Vec::new(),
+        normals: Vec::new(),
+        triangles: Vec::new(),
+        material,
+    };
+    for t in &m.triangles {
+        let [a, b, c] = t.map(|i| i as usize);
+        if [a, b, c].iter().any(|&i| i >= m.positions.len()) {
+            return Err(cx.err(base, "internal: vertex index out of range"));
+        }
+        let d = [depth[a], depth[b], depth[c]];
+        if d.iter().any(|&d| d < camera.near) {
+            near += 1;
+            continue;
+        }
+        if d.iter().any(|&d| d > camera.far) {
+            far += 1;
+            continue;
+        }
+        let (Some(pa), Some(pb), Some(pc)) = (screen[a], screen[b], screen[c]) else {
+            near += 1;
+            continue;
+        };
+        if [pa, pb, pc].iter().flatten().any(|c| !c.is_finite()) {
+            return Err(cx.err(
+                base,
+                "the transformed coordinates are too large (not finite in screen space)",
+            ));
+        }
+        if screen_area2(pa, pb, pc) >= 0.0 {
+            culled += 1;
+            continue;
+        }
+        if ![pa, pb, pc].iter().all(|&p| inside_frame(p, width, height)) {
+            outside += 1;
+        }
+        let mut tri = [0u32; 3];
+        for (k, &v) in [a, b, c].iter().enumerate() {
+            if remap[v] == u32::MAX {
+                remap[v] = out.positions.len() as u32;
+                out.positions.push(screen[v].unwrap_or_default());
+                let n = camera.direction_to_screen(m.normals[v]);
+                out.normals.push(normalize(n).unwrap_or([0.0, 0.0, 1.0]));
+            }
+            tri[k] = remap[v];
+        }
+        out.triangles.push(tri);
+    }
+    let total = m.triangles.len();
+    if culled > 0 {
+        warnings.push(format!(
+            "{label}: culled {culled} of {total} triangles as back faces"
+        ));
+    }
+    if near > 0 {
+        warnings.push(format!(
+            "{label}: dropped {near} of {total} triangles with a vertex nearer than the near \
+             plane ({}); triangles are not clipped",
+            camera.near
+        ));
+    }
+    if far > 0 {
+        warnings.push(format!(
+            "{label}: dropped {far} of {total} triangles with a vertex beyond the far plane \
+             ({}); triangles are not clipped",
+            camera.far
+        ));
+    }
+    if outside > 0 {
+        warnings.push(format!(
+            "{label}: {outside} triangles reach outside the {width}x{height} frame (the \
+             rasteriser clips them)"
+        ));
+    }
+    if out.triangles.is_empty() && total > 0 {
+        warnings.push(format!("{label}: no triangle is visible"));
+    }
+    Ok(out)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn screen_triangles(
+    cx: &Ctx,
+    base: &str,
+    st: &ScreenTrianglesDef,
+    material: usize,
+    width: u32,
+    height: u32,
+    label: &str,
+    warnings: &mut Vec<String>,
+) -> Result<ScreenMesh, SceneError> {
+    let f = format!("{base}.screen_triangles");
+    let mut positions = Vec::with_capacity(st.positions.len());
+    for (k, &p) in st.positions.iter().enumerate() {
+        let pf = format!("{f}.positions[{k}]");
+        cx.vector(&pf, p)?;
+        if !(0.0..=1.0).contains(&p[2]) {
+            return Err(cx.err(
+                format!("{pf}[2]"),
+                format!("depth {} is outside [0, 1] (1 is nearest)", p[2]),
+            ));
+        }
+        positions.push(p);
+    }
+    if st.normals.len() != st.positions.len() {
+        return Err(cx.err(
+            format!("{f}.normals"),
+            format!(
+                "{} normals for {} positions (one normal per position)",
+                st.normals.len(),
+                st.positions.len()
+            ),
+        ));
+    }
+    let mut normals = Vec::with_capacity(st.normals.len());
+    for (k, &n) in st.normals.iter().enumerate() {
+        normals.push(cx.unit(&format!("{f}.normals[{k}]"), n, "normal")?);
+    }
+    let nv = positions.len();
+    let (mut zero, mut outside) = (0usize, 0usize);
+    for (t, tri) in st.indices.iter().enumerate() {
+        for (k, &i) in tri.iter().enumerate() {
+            if i as usize >= nv {
+                return Err(cx.err(
+                    format!("{f}.indices[{t}][{k}]"),
+                    format!("vertex index {i} out of range ({nv} vertices)"),
+                ));
+            }
+        }
+        let [a, b, c] = tri.map(|i| positions[i as usize]);
+        if screen_area2(a, b, c) == 0.0 {
+            zero += 1;
+        }
+        if ![a, b, c].iter().all(|&p| inside_frame(p, width, height)) {
+            outside += 1;
+        }
+    }
+    if zero > 0 {
+        warnings.push(format!(
+            "{label}: {zero} triangles have zero area (they cover no pixel)"
+        ));
+    }
+    if outside > 0 {
+        warnings.push(format!(
+            "{label}: {outside} triangles reach outside the {width}x{height} frame (the \
+             rasteriser clips them)"
+        ));
+    }
+    Ok(ScreenMesh {
+        positions,
+        normals,
+        triangles: st.indices.clone(),
+        material,
+    })
+}

@@ -1,0 +1,146 @@
+//! Wavefront OBJ meshes, read with tobj: triangulated, one index for position and normal,
+//! all models of the file merged into one mesh.
+
+use std::io::Cursor;
+use std::path::Path;
+
+use crate::error::{io_message, SceneError};
+use crate::format::ObjDef;
+use crate::math::{normalize, V3};
+use crate::shapes::{smooth_normals, WorldMesh};
+
+/// Load the OBJ of a mesh. `field` is the mesh's `obj` field path; returns the mesh in object
+/// space and warnings.
+pub(crate) fn load(
+    file: &str,
+    field: &str,
+    base_dir: &Path,
+    def: &ObjDef,
+) -> Result<(WorldMesh, Vec<String>), SceneError> {
+    let path_field = format!("{field}.path");
+    let full = base_dir.join(&def.path);
+    let bytes = std::fs::read(&full).map_err(|e| {
+        SceneError::field_err(
+            file,
+            &path_field,
+            format!(
+                "cannot read `{}`: {} (looked for `{}`)",
+                def.path,
+                io_message(&e),
+                full.display()
+            ),
+        )
+    })?;
+    let bad =
+        |msg: String| SceneError::field_err(file, &path_field, format!("`{}`: {msg}", def.path));
+    // `..Default::default()` stays: tobj features enabled elsewhere in the workspace add fields.
+    #[allow(clippy::needless_update)]
+    let options = tobj::LoadOptions {
+        triangulate: true,
+        single_index: true,
+        ignore_points: true,
+        ignore_lines: true,
+        ..Default::default()
+    };
+    let loaded = std::panic::catch_unwind(|| {
+        let mut reader = Cursor::new(&bytes[..]);
+        tobj::load_obj_buf(&mut reader, &options, |_| {
+            Err(tobj::LoadError::OpenFileFailed)
+        })
+    })
+    .map_err(|_| bad("the OBJ reader failed on this file".to_string()))?;
+    let (models, _materials) = loaded.map_err(|e| bad(format!("not a valid OBJ file: {e}")))?;
+
+    let mut mesh = WorldMesh::default();
+    let mut file_normals: Vec<Option<V3>> = Vec::new();
+    let mut warnings = Vec::new();
+    let (mut any_normals, mut missing, mut zero) = (false, 0usize, 0usize);
+    for model in &models {
+        let m = &model.mesh;
+        let offset = mesh.positions.len();
+        let nv = m.positions.len() / 3;
+        let has_normals = m.normals.len() == m.positions.len();
+        any_normals |= has_normals;
+        for k in 0..nv {
+            let p = [
+                m.positions[3 * k] as f64,
+                m.positions[3 * k + 1] as f64,
+                m.positions[3 * k + 2] as f64,
+            ];
+            if p.iter().any(|c| !c.is_finite()) {
+                return Err(bad(format!(
+                    "model `{}`: vertex {} has a NaN or infinite coordinate",
+                    model.name,
+                    k + 1
+                )));
+            }
+            mesh.positions.push(p);
+            let n = if has_normals {
+                let n = normalize([
+                    m.normals[3 * k] as f64,
+                    m.normals[3 * k + 1] as f64,
+                    m.normals[3 * k + 2] as f64,
+                ]);
+                zero += n.is_none() as usize;
+                n
+            } else {
+                missing += 1;
+                None
+            };
+            file_normals.push(n);
+        }
+        for t in m.indices.chunks_exact(3) {
+            if t.iter().any(|&i| i as usize >= nv) {
+                return Err(bad(format!(
+                    "model `{}`: a face refers to a missing vertex",
+                    model.name
+                )));
+            }
+            mesh.triangles
+                .push([t[0], t[1], t[2]].map(|i| (i as usize + offset) as u32));
+        }
+    }
+    if mesh.triangles.is_empty() {
+        return Err(bad("the file has no faces".to_string()));
+    }
+    if mesh.positions.len() > u32::MAX as usize / 2 {
+        return Err(bad("too many vertices".to_string()));
+    }
+
+    let computed = smooth_normals(&mesh.positions, &mesh.triangles);
+    let normals: Vec<Option<V3>> = if def.smooth_normals || !any_normals {
+        computed
+    } else {
+        if missing > 0 {
+            warnings.push(format!(
+                "{missing} vertices of the OBJ file have no normal; computed smooth normals \
+                 for them"
+            ));
+        }
+        if zero > 0 {
+            warnings.push(format!(
+                "{zero} zero-length normals in the OBJ file replaced by computed ones"
+            ));
+        }
+        file_normals
+            .iter()
+            .zip(&computed)
+            .map(|(f, c)| f.or(*c))
+            .collect()
+    };
+    // A vertex with no usable normal is only in degenerate triangles: drop those.
+    let before = mesh.triangles.len();
+    mesh.triangles
+        .retain(|t| t.iter().all(|&i| normals[i as usize].is_some()));
+    let dropped = before - mesh.triangles.len();
+    if dropped > 0 {
+        warnings.push(format!(
+            "dropped {dropped} degenerate triangles (no normal can be computed)"
+        ));
+    }
+    mesh.normals = normals
+        .into_iter()
+        .map(|n| n.unwrap_or([0.0, 0.0, 1.0]))
+        .collect();
+    Ok((mesh, warnings))
+}

@@ -1,0 +1,431 @@
+//! The VCD sink (IEEE 1364-2005 section 18, four-state value change dump; the chip only ever
+//! dumps 0 and 1).
+
+use crate::num::{format_vcd_vector, push_u64};
+use crate::out::Out;
+use crate::{ClockRange, TraceError, Window};
+use shadelsi_hw::{Probe, Signal};
+use shadelsi_spec::mask;
+use std::fmt;
+use std::io::{self, Write};
+
+/// The time unit of a dump and the clock period in that unit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct VcdTimescale {
+    /// `s`, `ms`, `us`, `ns`, `ps` or `fs`.
+    pub unit: &'static str,
+    /// Ticks of `unit` in one clock period (always even: the clock falls at the half period).
+    pub ticks_per_clock: u64,
+}
+
+impl VcdTimescale {
+    /// The largest unit (with factor 1) in which both the period and the half period are whole:
+    /// 100 ns gives `1 ns` and 100 ticks per clock, 2000 ns gives `1 us` and 2, 101 ns gives
+    /// `1 ps` and 101000.
+    pub fn from_period_ns(period_ns: u32) -> Result<VcdTimescale, TraceError> {
+        if period_ns == 0 {
+            return Err(TraceError::Config(
+                "the clock period must be above 0 ns".to_string(),
+            ));
+        }
+        const UNITS: [(&str, u64); 6] = [
+            ("s", 1_000_000_000_000_000),
+            ("ms", 1_000_000_000_000),
+            ("us", 1_000_000_000),
+            ("ns", 1_000_000),
+            ("ps", 1_000),
+            ("fs", 1),
+        ];
+        let half_fs = u64::from(period_ns) * 1_000_000 / 2;
+        let (unit, size) = UNITS
+            .into_iter()
+            .find(|(_, size)| half_fs % size == 0)
+            .expect("1 fs divides every half period of a whole number of ns");
+        Ok(VcdTimescale {
+            unit,
+            ticks_per_clock: 2 * half_fs / size,
+        })
+    }
+}
+
+impl fmt::Display for VcdTimescale {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "1 {}", self.unit)
+    }
+}
+
+/// The identifier code of the `n`th variable: printable ASCII 33..=126, shortest first
+/// (`!`, `"`, ... `~`, `!!`, `"!`, ...).
+pub fn vcd_id(mut n: usize) -> String {
+    let mut s = String::new();
+    loop {
+        s.push(char::from(33 + (n % 94) as u8));
+        n /= 94;
+        if n == 0 {
+            break;
+        }
+        n -= 1;
+    }
+    s
+}
+
+/// One dumped signal.
+#[derive(Debug, Clone, Copy)]
+struct Col {
+    /// Index into the snapshot.
+    idx: usize,
+    width: u32,
+    /// The identifier code, as `ids[id.0..id.1]`.
+    id: (usize, usize),
+}
+
+/// A scope of the `$scope` tree: its items in first-appearance order.
+#[derive(Default)]
+struct Scope {
+    name: String,
+    items: Vec<Item>,
+}
+
+enum Item {
+    /// A column, with its leaf name.
+    Var(usize, String),
+    Scope(Scope),
+}
+
+impl Scope {
+    fn child(&mut self, name: &str) -> &mut Scope {
+        let pos = self
+            .items
+            .iter()
+            .position(|it| matches!(it, Item::Scope(s) if s.name == name));
+        let pos = pos.unwrap_or_else(|| {
+            self.items.push(Item::Scope(Scope {
+                name: name.to_string(),
+                items: Vec::new(),
+            }));
+            self.items.len() - 1
+        });
+        match &mut self.items[pos] {
+            Item::Scope(s) => s,
+            Item::Var(..) => unreachable!(),
+        }
+    }
+
+    fn has_var(&self, leaf: &str) -> bool {
+        self.items
+            .iter()
+            .any(|it| matches!(it, Item::Var(_, n) if n == leaf))
+    }
+
+    fn write(&self, out: &mut String, cols: &[Col], ids: &str, depth: usize) {
+        use fmt::Write as _;
+        let pad = "  ".repeat(depth);
+        let _ = writeln!(out, "{pad}$scope module {} $end", self.name);
+        if depth == 0 {
+            let _ = writeln!(out, "{pad}  $var wire 1 {} clk $end", &ids[..1]);
+        }
+        for it in &self.items {
+            match it {
+                Item::Var(k, leaf) => {
+                    let c = cols[*k];
+                    let _ = writeln!(
+                        out,
+                        "{pad}  $var wire {} {} {leaf} $end",
+                        c.width,
+                        &ids[c.id.0..c.id.1]
+                    );
+                }
+                Item::Scope(s) => s.write(out, cols, ids, depth + 1),
+            }
+        }
+        let _ = writeln!(out, "{pad}$upscope $end");
+    }
+}
+
+/// A VCD-safe name part (no white space).
+fn vcd_name(s: &str) -> String {
+    if s.is_empty() {
+        return "_".to_string();
+    }
+    s.chars()
+        .map(|c| if c.is_whitespace() { '_' } else { c })
+        .collect()
+}
+
+/// The current UTC date (or `SOURCE_DATE_EPOCH`, for reproducible dumps).
+fn now_utc() -> String {
+    let secs = std::env::var("SOURCE_DATE_EPOCH")
+        .ok()
+        .and_then(|s| s.trim().parse::<u64>().ok())
+        .unwrap_or_else(|| {
+            std::time::SystemTime::now()
+                .duration_since(std::time::UNIX_EPOCH)
+                .map(|d| d.as_secs())
+                .unwrap_or(0)
+        });
+    utc_date(secs)
+}
+
+/// `YYYY-MM-DD HH:MM:SS UTC` for seconds since the Unix epoch.
+fn utc_date(secs: u64) -> String {
+    // Civil date from days since 1970-01-01 (H. Hinnant's algorithm).
+    let days = (secs / 86_400) as i64;
+    let tod = secs % 86_400;
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}-{m:02}-{d:02} {:02}:{:02}:{:02} UTC",
+        tod / 3600,
+        tod / 60 % 60,
+        tod % 60
+    )
+}
+
+/// Writes a value change dump.
+///
+/// The header has `$date`, `$version`, `$timescale` (from the clock period, see
+/// [`VcdTimescale`]), a `chip` scope holding a `clk` signal and the selected signals in nested
+/// scopes mirroring their dotted names. `clk` rises at `clock * period` and falls at the half
+/// period; each clock's signal values are dumped at its rising edge. The first clock of the
+/// window is a full `$dumpvars`; later clocks write changes only. The dump ends with the
+/// timestamp of the end of the last clock.
+pub struct VcdSink<W: Write> {
+    out: Out<W>,
+    clocks: ClockRange,
+    ts: VcdTimescale,
+    cols: Vec<Col>,
+    /// The identifier codes; `clk` is `ids[..1]`.
+    ids: String,
+    /// The definitions section, from `$scope` to `$enddefinitions $end`.
+    defs: String,
+    date: Option<String>,
+    header_written: bool,
+    /// The values last dumped, by column.
+    prev: Vec<u64>,
+    /// The last clock dumped.
+    last: Option<u64>,
+}
+
+impl<W: Write> VcdSink<W> {
+    /// A sink writing the signals of `signals` that `window` selects to `out`, for a clock of
+    /// `period_ns`.
+    pub fn new(
+        out: W,
+        signals: &[Signal],
+        window: &Window,
+        period_ns: u32,
+    ) -> Result<VcdSink<W>, TraceError> {
+        let ts = VcdTimescale::from_period_ns(period_ns)?;
+        let sel = window.select(signals)?;
+        let mut ids = vcd_id(0);
+        let mut cols = Vec::with_capacity(sel.len());
+        let mut root = Scope {
+            name: "chip".to_string(),
+            items: Vec::new(),
+        };
+        for (k, &i) in sel.iter().enumerate() {
+            let s = &signals[i];
+            let start = ids.len();
+            ids.push_str(&vcd_id(k + 1));
+            cols.push(Col {
+                idx: i,
+                width: s.width.clamp(1, 64),
+                id: (start, ids.len()),
+            });
+            let parts: Vec<&str> = s.name.split('.').collect();
+            let (leaf, scopes) = parts.split_last().expect("split yields at least one part");
+            let mut scope = &mut root;
+            for p in scopes {
+                scope = scope.child(&vcd_name(p));
+            }
+            let leaf = vcd_name(leaf);
+            if scope.has_var(&leaf) || (scopes.is_empty() && leaf == "clk") {
+                return Err(TraceError::Config(format!(
+                    "signal `{}` clashes with another variable of its VCD scope",
+                    s.name
+                )));
+            }
+            scope.items.push(Item::Var(k, leaf));
+        }
+        let mut defs = String::new();
+        root.write(&mut defs, &cols, &ids, 0);
+        defs.push_str("$enddefinitions $end\n");
+        Ok(VcdSink {
+            out: Out::new(out),
+            clocks: window.clocks,
+            ts,
+            prev: vec![0; cols.len()],
+            cols,
+            ids,
+            defs,
+            date: None,
+            header_written: false,
+            last: None,
+        })
+    }
+
+    /// A sink over the signals of `chip`, with the time scale from its spec's clock period.
+    pub fn for_chip(
+        out: W,
+        chip: &shadelsi_hw::Chip,
+        window: &Window,
+    ) -> Result<VcdSink<W>, TraceError> {
+        VcdSink::new(out, chip.signals(), window, chip.spec().clock.period_ns)
+    }
+
+    /// Write `date` as the `$date` instead of the current UTC date (or `SOURCE_DATE_EPOCH`).
+    pub fn with_date(mut self, date: impl Into<String>) -> VcdSink<W> {
+        self.date = Some(date.into());
+        self
+    }
+
+    /// The time scale of the dump.
+    pub fn timescale(&self) -> VcdTimescale {
+        self.ts
+    }
+
+    fn header(&mut self) {
+        if self.header_written {
+            return;
+        }
+        self.header_written = true;
+        let date = self.date.take().unwrap_or_else(now_utc);
+        let line = &mut self.out.line;
+        line.extend_from_slice(b"$date\n  ");
+        line.extend_from_slice(date.as_bytes());
+        line.extend_from_slice(b"\n$end\n$version\n  shadelsi ");
+        line.extend_from_slice(env!("CARGO_PKG_VERSION").as_bytes());
+        line.extend_from_slice(b" (");
+        line.extend_from_slice(env!("CARGO_PKG_NAME").as_bytes());
+        line.push(b')');
+        line.extend_from_slice(b"\n$end\n$timescale ");
+        line.extend_from_slice(self.ts.to_string().as_bytes());
+        line.extend_from_slice(b" $end\n");
+        line.extend_from_slice(self.defs.as_bytes());
+        self.out.emit();
+    }
+
+    fn time(&mut self, t: u64) {
+        self.out.line.push(b'#');
+        push_u64(&mut self.out.line, t);
+        self.out.line.push(b'\n');
+    }
+
+    #[inline]
+    fn value(&mut self, k: usize, v: u64) {
+        let c = self.cols[k];
+        let line = &mut self.out.line;
+        if c.width == 1 {
+            line.push(b'0' + (v & 1) as u8);
+        } else {
+            format_vcd_vector(line, v & mask(c.width));
+            line.push(b' ');
+        }
+        line.extend_from_slice(&self.ids.as_bytes()[c.id.0..c.id.1]);
+        line.push(b'\n');
+    }
+
+    /// Write the final timestamp, flush and return the writer, or the first write error.
+    pub fn finish(mut self) -> io::Result<W> {
+        if !self.out.failed() {
+            self.header();
+            let end = match self.last {
+                Some(c) => c.saturating_add(1),
+                None => self.clocks.start,
+            };
+            self.time(end.saturating_mul(self.ts.ticks_per_clock));
+        }
+        self.out.finish()
+    }
+}
+
+impl<W: Write> Probe for VcdSink<W> {
+    #[inline]
+    fn clock(&mut self, clock: u64, values: &[u64]) {
+        if !self.clocks.contains(clock) || self.out.failed() {
+            return;
+        }
+        let tpc = self.ts.ticks_per_clock;
+        let rise = clock.saturating_mul(tpc);
+        match self.last {
+            Some(l) if clock <= l => return,
+            Some(_) => {
+                self.time(rise);
+                self.out.line.extend_from_slice(b"1!\n");
+                for k in 0..self.cols.len() {
+                    let v = values[self.cols[k].idx];
+                    if v != self.prev[k] {
+                        self.prev[k] = v;
+                        self.value(k, v);
+                    }
+                }
+            }
+            None => {
+                self.header();
+                self.time(rise);
+                self.out.line.extend_from_slice(b"$dumpvars\n1!\n");
+                for k in 0..self.cols.len() {
+                    let v = values[self.cols[k].idx];
+                    self.prev[k] = v;
+                    self.value(k, v);
+                }
+                self.out.line.extend_from_slice(b"$end\n");
+            }
+        }
+        self.time(rise.saturating_add(tpc / 2));
+        self.out.line.extend_from_slice(b"0!\n");
+        self.last = Some(clock);
+        self.out.emit();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn timescales() {
+        let t = VcdTimescale::from_period_ns(100).unwrap();
+        assert_eq!((t.to_string().as_str(), t.ticks_per_clock), ("1 ns", 100));
+        let t = VcdTimescale::from_period_ns(101).unwrap();
+        assert_eq!(
+            (t.to_string().as_str(), t.ticks_per_clock),
+            ("1 ps", 101_000)
+        );
+        let t = VcdTimescale::from_period_ns(2000).unwrap();
+        assert_eq!((t.to_string().as_str(), t.ticks_per_clock), ("1 us", 2));
+        let t = VcdTimescale::from_period_ns(2).unwrap();
+        assert_eq!((t.to_string().as_str(), t.ticks_per_clock), ("1 ns", 2));
+        let t = VcdTimescale::from_period_ns(1).unwrap();
+        assert_eq!((t.to_string().as_str(), t.ticks_per_clock), ("1 ps", 1000));
+        assert!(VcdTimescale::from_period_ns(0).is_err());
+    }
+
+    #[test]
+    fn ids_are_compact_and_distinct() {
+        assert_eq!(vcd_id(0), "!");
+        assert_eq!(vcd_id(93), "~");
+        assert_eq!(vcd_id(94), "!!");
+        let all: std::collections::HashSet<String> = (0..20_000).map(vcd_id).collect();
+        assert_eq!(all.len(), 20_000);
+        assert!(all
+            .iter()
+            .all(|s| s.bytes().all(|b| (33..=126).contains(&b))));
+    }
+
+    #[test]
+    fn date_format() {
+        assert_eq!(utc_date(0), "1970-01-01 00:00:00 UTC");
+        assert_eq!(utc_date(951_782_400 + 3661), "2000-02-29 01:01:01 UTC");
+        assert_eq!(utc_date(1_735_689_599), "2024-12-31 23:59:59 UTC");
+        let d = now_utc();
+        assert_eq!(d.len(), "2024-01-01 00:00:00 UTC".len(), "{d}");
+    }
+}
