@@ -801,25 +801,27 @@ impl<'a> Driver<'a> {
     /// Clock the chip until it drains or `clocks` clocks have passed; true when drained.
     #[inline]
     pub fn run<P: Probe>(&mut self, chip: &mut Chip, probe: &mut P, clocks: u64) -> bool {
-        for _ in 0..clocks {
-            if chip.done() {
-                return true;
-            }
-            let bus = match self.words.get(self.next) {
-                Some(&data) => BusIn {
-                    valid: true,
-                    data,
-                    eos: false,
-                },
-                None => BusIn {
-                    valid: false,
-                    data: 0,
-                    eos: true,
-                },
+        let mut left = clocks;
+        // While words remain the chip cannot be done: no need to ask every clock.
+        while left > 0 && self.next < self.words.len() {
+            let bus = BusIn {
+                valid: true,
+                data: self.words[self.next],
+                eos: false,
             };
             if chip.step_probed(bus, probe) {
                 self.next += 1;
             }
+            left -= 1;
+        }
+        let eos = BusIn {
+            valid: false,
+            data: 0,
+            eos: true,
+        };
+        while left > 0 && !chip.done() {
+            chip.step_probed(eos, probe);
+            left -= 1;
         }
         chip.done()
     }

@@ -82,15 +82,33 @@ fn longest_span_worst_case_rounding_stays_within_the_bound() {
     assert_eq!(r.status.errors, 0);
     assert_eq!(taps.f.len(), n as usize);
     // Exact values in units of half an LSB: the real start values are (2 r_k + 1) / 2.
-    let binom = |n: u64, k: u64| -> i128 { if k > n { return 0; } (0..k).fold(1i128, |acc, i| acc * (n - i) as i128 / (i + 1) as i128) };
-    for (chan, width, base) in [(0usize, spec.channels.d.width, 0usize), (1, spec.channels.s.width, 4)] {
+    let binom = |n: u64, k: u64| -> i128 {
+        if k > n {
+            return 0;
+        }
+        (0..k).fold(1i128, |acc, i| acc * (n - i) as i128 / (i + 1) as i128)
+    };
+    for (chan, width, base) in [
+        (0usize, spec.channels.d.width, 0usize),
+        (1, spec.channels.s.width, 4),
+    ] {
         let fmt = spec.channel(chan as u8);
         let mut worst = 0f64;
         for (i, f) in taps.f.iter().enumerate() {
             let i = i as u64;
             // In half register LSBs: exact real value minus the model's register.
-            let half = |k: usize| 1i128 << spec.load_of(RegId { chan: chan as u8, idx: k as u8 }).shift;
-            let exact2: i128 = (0..4).map(|k| binom(i, k as u64) * (2 * regs[base + k] as i128 + half(k))).sum();
+            let half = |k: usize| {
+                1i128
+                    << spec
+                        .load_of(RegId {
+                            chan: chan as u8,
+                            idx: k as u8,
+                        })
+                        .shift
+            };
+            let exact2: i128 = (0..4)
+                .map(|k| binom(i, k as u64) * (2 * regs[base + k] as i128 + half(k)))
+                .sum();
             let model = sext(f[chan], width) as i128;
             let err_half_lsb = exact2 - 2 * model;
             let predicted: i128 = (0..4).map(|k| binom(i, k as u64) * half(k)).sum();
@@ -99,7 +117,14 @@ fn longest_span_worst_case_rounding_stays_within_the_bound() {
         }
         // The bound in the units of the channel: d in output LSB, s in N.H.
         // (hw-spec/README.md: at most 2^-4 LSB in d and 2^-16 in s over max_span pixels.)
-        let bound = if chan == 0 { 1.0 / 16.0 } else { 1.0 / (1 << 16) as f64 };
-        assert!(worst < bound, "channel {chan}: worst {worst} over {n} pixels");
+        let bound = if chan == 0 {
+            1.0 / 16.0
+        } else {
+            1.0 / (1 << 16) as f64
+        };
+        assert!(
+            worst < bound,
+            "channel {chan}: worst {worst} over {n} pixels"
+        );
     }
 }

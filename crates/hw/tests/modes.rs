@@ -15,7 +15,12 @@ impl Writes {
     fn new(chip: &Chip) -> Self {
         let find = |n: &str| chip.signals().iter().position(|s| s.name == n).unwrap();
         Writes {
-            idx: [find("wr.valid"), find("wr.x"), find("wr.pix"), find("wr.pass")],
+            idx: [
+                find("wr.valid"),
+                find("wr.x"),
+                find("wr.pix"),
+                find("wr.pass"),
+            ],
             got: vec![],
         }
     }
@@ -31,7 +36,11 @@ impl Probe for Writes {
 /// The output rule of the spec, in integers, written out independently.
 fn out_pixel(spec: &Spec, fd: i64, fs: Option<i64>, ambient: i64, table: &[u32]) -> u64 {
     let o = &spec.output;
-    let tap = if fd < 0 { 0 } else { fd >> (spec.channels.d.frac - o.frac) };
+    let tap = if fd < 0 {
+        0
+    } else {
+        fd >> (spec.channels.d.frac - o.frac)
+    };
     let tap = tap.min((1 << (o.pixel_bits + 1 + o.frac)) - 1);
     let spec_term = match fs {
         Some(fs) => {
@@ -52,11 +61,16 @@ fn check_mode(name: &str) {
     let s = spec.channels.s;
     let n = 40u32;
     // Start values: d rises from 10 LSB with curvature; s sweeps 0.7 .. 1.0.
-    let regs = loadable(&spec, [10.0, 3.1, 0.05, -0.002, 0.7, 0.01, 0.0004, -0.00001]);
+    let regs = loadable(
+        &spec,
+        [10.0, 3.1, 0.05, -0.002, 0.7, 0.01, 0.0004, -0.00001],
+    );
     let ambient = 0x123u32; // 18.1875 LSB in u8.4
     let mut e = Enc::new(&spec);
     e.frame(64, 4).ambient(ambient).mode(mode.code);
-    let table: Vec<u32> = (0..spec.output.table_len() as u32).map(|i| (i * 7) % 2000).collect();
+    let table: Vec<u32> = (0..spec.output.table_len() as u32)
+        .map(|i| (i * 7) % 2000)
+        .collect();
     if mode.specular_table {
         for (i, v) in table.iter().enumerate() {
             e.table(i as u32, *v);
@@ -83,7 +97,11 @@ fn check_mode(name: &str) {
     let first_clock = probe.got[0].0;
     for (i, &(clock, x, pix)) in probe.got.iter().enumerate() {
         assert_eq!(x, 7 + i as u64, "{name}: pixel address");
-        assert_eq!(clock, first_clock + i as u64 * cpp, "{name}: one pixel per {cpp} clocks");
+        assert_eq!(
+            clock,
+            first_clock + i as u64 * cpp,
+            "{name}: one pixel per {cpp} clocks"
+        );
         let fs = mode.specular_table.then_some(sv[0]);
         let want = out_pixel(&spec, dv[0], fs, ambient as i64, &table);
         assert_eq!(pix, want, "{name}: pixel {i}");
@@ -122,7 +140,11 @@ fn clock_count_of_a_single_linear_span() {
     let mode = spec.mode_by_name("linear").unwrap();
     let regs = loadable(&spec, [100.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
     let mut e = Enc::new(&spec);
-    e.frame(64, 1).ambient(0).mode(mode.code).tri(&mode, 0, &regs).span(&mode, 0, 0, 20, 0, &regs);
+    e.frame(64, 1)
+        .ambient(0)
+        .mode(mode.code)
+        .tri(&mode, 0, &regs)
+        .span(&mode, 0, 0, 20, 0, &regs);
     let words = e.words.len() as u64;
     let mut chip = Chip::new(&spec, 64, 1);
     let r = run(&mut chip, &e.words, &mut NoProbe, None);
@@ -169,13 +191,18 @@ fn unknown_opcode_sets_the_flag_and_is_skipped() {
     let mut e = Enc::new(&spec);
     e.frame(8, 1);
     e.raw(0xF << (spec.bus.width - spec.bus.opcode_bits));
-    e.mode(mode.code).tri(&mode, 0, &regs).span(&mode, 0, 0, 4, 0, &regs);
+    e.mode(mode.code)
+        .tri(&mode, 0, &regs)
+        .span(&mode, 0, 0, 4, 0, &regs);
     let mut chip = Chip::new(&spec, 8, 1);
     let r = run(&mut chip, &e.words, &mut NoProbe, None);
     assert_eq!(r.status.errors, err::OPCODE);
     let (flag, word, _) = r.status.first_error.unwrap();
     assert_eq!(flag, err::OPCODE);
-    assert_eq!(word, 2, "the flag names the word index (the FIFO had taken two words)");
+    assert_eq!(
+        word, 2,
+        "the flag names the word index (the FIFO had taken two words)"
+    );
     assert_eq!(r.counters.pixels, 4, "decoding resumes at the next word");
     assert!(r.status.describe().contains("opcode"));
 }
@@ -186,7 +213,10 @@ fn truncated_command_sets_the_flag() {
     let mode = spec.mode_by_name("linear").unwrap();
     let regs = [0i64; 8];
     let mut e = Enc::new(&spec);
-    e.frame(8, 1).mode(mode.code).tri(&mode, 0, &regs).span(&mode, 0, 0, 4, 0, &regs);
+    e.frame(8, 1)
+        .mode(mode.code)
+        .tri(&mode, 0, &regs)
+        .span(&mode, 0, 0, 4, 0, &regs);
     e.words.pop();
     let mut chip = Chip::new(&spec, 8, 1);
     let r = run(&mut chip, &e.words, &mut NoProbe, Some(10_000));
@@ -201,14 +231,21 @@ fn bad_mode_and_bad_span_set_their_flags() {
     let mode = spec.mode_by_name("linear").unwrap();
     let regs = [0i64; 8];
     let mut e = Enc::new(&spec);
-    e.frame(8, 1).mode(7).mode(mode.code).tri(&mode, 0, &regs).span(&mode, 0, 0, 0, 0, &regs);
+    e.frame(8, 1)
+        .mode(7)
+        .mode(mode.code)
+        .tri(&mode, 0, &regs)
+        .span(&mode, 0, 0, 0, 0, &regs);
     let mut chip = Chip::new(&spec, 8, 1);
     let r = run(&mut chip, &e.words, &mut NoProbe, Some(10_000));
     assert_eq!(r.status.errors, err::MODE | err::SPAN);
     assert_eq!(r.counters.pixels, 0);
     // A span running past the frame is clipped by the writer and flagged.
     let mut e = Enc::new(&spec);
-    e.frame(8, 1).mode(mode.code).tri(&mode, 0, &regs).span(&mode, 6, 0, 4, 0, &regs);
+    e.frame(8, 1)
+        .mode(mode.code)
+        .tri(&mode, 0, &regs)
+        .span(&mode, 6, 0, 4, 0, &regs);
     let mut chip = Chip::new(&spec, 8, 1);
     let r = run(&mut chip, &e.words, &mut NoProbe, Some(10_000));
     assert_eq!(r.status.errors, err::ADDR);
@@ -224,9 +261,13 @@ fn depth_test_keeps_the_nearer_pixel() {
     let mut e = Enc::new(&spec);
     e.frame(8, 1).mode(mode.code).tri(&mode, 0, &near);
     e.span(&mode, 0, 0, 4, loadable_z(&spec, 0.75), &near);
-    e.tri(&mode, 0, &far).span(&mode, 2, 0, 4, loadable_z(&spec, 0.25), &far);
+    e.tri(&mode, 0, &far)
+        .span(&mode, 2, 0, 4, loadable_z(&spec, 0.25), &far);
     let mut chip = Chip::new(&spec, 8, 1);
     let r = run(&mut chip, &e.words, &mut NoProbe, None);
     assert_eq!(r.counters.depth_fail, 2);
-    assert_eq!(&chip.frame_buffer()[..8], &[200, 200, 200, 200, 50, 50, 0, 0]);
+    assert_eq!(
+        &chip.frame_buffer()[..8],
+        &[200, 200, 200, 200, 50, 50, 0, 0]
+    );
 }

@@ -36,7 +36,13 @@ impl Probe for Writes {
 fn feed(chip: &mut Chip, words: &[u64], writes: &mut Vec<Value>) -> u64 {
     let sig = |n: &str| chip.signals().iter().position(|s| s.name == n).unwrap();
     let mut probe = Writes {
-        idx: [sig("wr.valid"), sig("wr.x"), sig("wr.y"), sig("wr.pix"), sig("wr.pass")],
+        idx: [
+            sig("wr.valid"),
+            sig("wr.x"),
+            sig("wr.y"),
+            sig("wr.pix"),
+            sig("wr.pass"),
+        ],
         out: Vec::new(),
     };
     let start = chip.counters().clocks;
@@ -45,8 +51,15 @@ fn feed(chip: &mut Chip, words: &[u64], writes: &mut Vec<Value>) -> u64 {
         if i == words.len() && chip.quiescent() {
             break;
         }
-        assert!(chip.counters().clocks - start < 100_000, "vector does not drain");
-        let bus = words.get(i).map_or(IDLE, |&data| BusIn { valid: true, data, eos: false });
+        assert!(
+            chip.counters().clocks - start < 100_000,
+            "vector does not drain"
+        );
+        let bus = words.get(i).map_or(IDLE, |&data| BusIn {
+            valid: true,
+            data,
+            eos: false,
+        });
         if chip.step_probed(bus, &mut probe) {
             i += 1;
         }
@@ -79,7 +92,10 @@ fn cases(spec: &Spec) -> Vec<Case> {
     let mut out = Vec::new();
     for mname in ["linear", "quad2", "cubic1", "cubic2"] {
         let mode = spec.mode_by_name(mname).unwrap();
-        let regs = loadable(spec, [40.0, 2.5, -0.125, 0.003, 0.9, 0.004, -0.0002, 0.00001]);
+        let regs = loadable(
+            spec,
+            [40.0, 2.5, -0.125, 0.003, 0.9, 0.004, -0.0002, 0.00001],
+        );
         let mut p = Enc::new(spec);
         p.frame(16, 2).ambient(0x40).mode(mode.code);
         // A few table entries around the addresses the span's s values reach (N.H ~ 0.9).
@@ -107,16 +123,36 @@ fn cases(spec: &Spec) -> Vec<Case> {
     }
     let mut c = Enc::new(spec);
     c.raw(0xE << (spec.bus.width - spec.bus.opcode_bits));
-    out.push(Case { name: "unknown_opcode".into(), prefix: vec![], command: c.words, mem: (4, 1) });
+    out.push(Case {
+        name: "unknown_opcode".into(),
+        prefix: vec![],
+        command: c.words,
+        mem: (4, 1),
+    });
     let mut c = Enc::new(spec);
     c.mode(7);
-    out.push(Case { name: "unknown_mode".into(), prefix: vec![], command: c.words, mem: (4, 1) });
+    out.push(Case {
+        name: "unknown_mode".into(),
+        prefix: vec![],
+        command: c.words,
+        mem: (4, 1),
+    });
     let mut c = Enc::new(spec);
     c.ambient(0xABC);
-    out.push(Case { name: "ambient".into(), prefix: vec![], command: c.words, mem: (4, 1) });
+    out.push(Case {
+        name: "ambient".into(),
+        prefix: vec![],
+        command: c.words,
+        mem: (4, 1),
+    });
     let mut c = Enc::new(spec);
     c.frame(3, 1);
-    out.push(Case { name: "frame".into(), prefix: vec![], command: c.words, mem: (4, 1) });
+    out.push(Case {
+        name: "frame".into(),
+        prefix: vec![],
+        command: c.words,
+        mem: (4, 1),
+    });
     out
 }
 
@@ -154,7 +190,10 @@ fn single_step_vectors() {
         let want: Value = match std::fs::read_to_string(&path) {
             Ok(t) => serde_json::from_str(&t).unwrap_or_else(|e| panic!("{}: {e}", path.display())),
             Err(e) => {
-                failures.push(format!("{}: missing ({e}); bless with SHADELSI_BLESS=1", path.display()));
+                failures.push(format!(
+                    "{}: missing ({e}); bless with SHADELSI_BLESS=1",
+                    path.display()
+                ));
                 continue;
             }
         };
@@ -165,7 +204,10 @@ fn single_step_vectors() {
                     if let (Some(a), Some(b)) = (want[key].as_object(), got[key].as_object()) {
                         for (k, v) in a {
                             if b.get(k) != Some(v) {
-                                what += &format!(" {key}.{k}: expected {v}, got {}", b.get(k).unwrap_or(&Value::Null));
+                                what += &format!(
+                                    " {key}.{k}: expected {v}, got {}",
+                                    b.get(k).unwrap_or(&Value::Null)
+                                );
                             }
                         }
                     } else {
@@ -176,5 +218,9 @@ fn single_step_vectors() {
             failures.push(format!("{}:{what}", case.name));
         }
     }
-    assert!(failures.is_empty(), "vectors differ:\n{}", failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "vectors differ:\n{}",
+        failures.join("\n")
+    );
 }

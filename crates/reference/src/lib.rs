@@ -1,1 +1,487 @@
-//! placeholder
+//! The float reference of shadelsi: what the chip should draw, computed in f64 with no fixed
+//! point anywhere.
+//!
+//! * [`render`] draws a [`ScreenScene`] either with exact Phong shading ([`RefMethod::Phong`]:
+//!   the screen-space barycentric interpolation of the vertex normals, renormalised at every
+//!   pixel centre) or with "the same method" as the chip ([`RefMethod::Same`]: the channel
+//!   polynomials of `shadelsi-setup` evaluated in f64 at each pixel centre and combined with the
+//!   chip's output rule, see [`TriShader`]). Coverage comes from `shadelsi-raster`, the one fill
+//!   rule shared with the host setup; triangles are drawn in the order the setup sends them,
+//!   through the same quantised z-buffer test as the model, so covered pixels match exactly.
+//! * [`compare`] compares a model frame buffer with a reference image ([`compare::ImageDiff`])
+//!   and draws error heat maps.
+//! * [`machband`] measures Mach bands (method.md section 8): the jumps of intensity and of its
+//!   x-derivative where a scanline crosses an edge shared by two triangles.
+//!
+//! Intensities are in output LSB (255 = full scale) and unrounded; the 8-bit pixel is the
+//! nearest integer, saturated to 0..=255.
+//!
+//! This crate does not depend on the hardware model (`shadelsi-hw`): it is the independent
+//! check of it.
+
+pub mod compare;
+pub mod machband;
+
+use rayon::prelude::*;
+use serde::Serialize;
+use shadelsi_raster::Coverage;
+use shadelsi_scene::math::{add, dot, scale, V3};
+use shadelsi_scene::{Material, ScreenScene};
+use shadelsi_setup::methods::barycentrics;
+use shadelsi_setup::{prepare, triangle_channels, Gradient, Method, Poly2};
+
+/// Output LSB per unit intensity.
+pub const LSB: f64 = 255.0;
+
+/// Material index of a background pixel in [`RefImage::material`].
+pub const NO_MATERIAL: u16 = u16::MAX;
+
+/// What the reference computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum RefMethod {
+    /// Exact Phong: normalised interpolated normal per pixel, the full lighting model.
+    Phong,
+    /// The chip's method, evaluated in f64 (no quantisation, no forward differencing).
+    Same(Method),
+}
+
+impl RefMethod {
+    /// `phong`, or the method's name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            RefMethod::Phong => "phong",
+            RefMethod::Same(m) => m.name(),
+        }
+    }
+    /// Parse `phong` or a method name (`gouraud`, `bishop`, `kai-quad`, `kai-cubic`,
+    /// `kai-smooth`).
+    pub fn parse(s: &str) -> Option<RefMethod> {
+        if s == "phong" {
+            Some(RefMethod::Phong)
+        } else {
+            Method::parse(s).map(RefMethod::Same)
+        }
+    }
+    /// The accepted names, comma separated.
+    pub fn names() -> String {
+        format!("phong, {}", Method::names())
+    }
+    /// Every method of the chip, then exact Phong.
+    pub fn all() -> Vec<RefMethod> {
+        Method::ALL
+            .iter()
+            .map(|&m| RefMethod::Same(m))
+            .chain([RefMethod::Phong])
+            .collect()
+    }
+}
+
+impl std::fmt::Display for RefMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl Serialize for RefMethod {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+/// The specular part of a material: `255 ks`, shininess, and whether it is present at all.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Lighting {
+    ambient: f64,
+    kd: f64,
+    ks: f64,
+    m: f64,
+}
+
+impl Lighting {
+    fn of(mat: &Material) -> Lighting {
+        Lighting {
+            ambient: LSB * mat.ambient,
+            kd: LSB * mat.diffuse,
+            ks: LSB * mat.specular,
+            m: mat.shininess,
+        }
+    }
+}
+
+/// `t^m` for `t` in [0, 1] and its derivative with respect to `t` (taken as 0 at t = 0).
+#[inline]
+fn power(t: f64, m: f64) -> (f64, f64) {
+    let v = t.powf(m);
+    let dv = if t > 0.0 && m != 0.0 {
+        m * t.powf(m - 1.0)
+    } else {
+        0.0
+    };
+    (v, dv)
+}
+
+#[derive(Debug, Clone)]
+enum Kind {
+    Phong {
+        /// Barycentric x-gradients (constant), for the analytic derivative.
+        bary: Box<[Poly2; 3]>,
+        n: [V3; 3],
+        light: V3,
+        halfway: V3,
+    },
+    Poly {
+        d: Poly2,
+        s: Option<Poly2>,
+    },
+}
+
+/// The shading of one triangle as a function of the screen point, in output LSB.
+///
+/// * Exact Phong: `255 (ka + kd max(0, N.L) + ks max(0, N.H)^m)` with
+///   `N = normalise(l0 n0 + l1 n1 + l2 n2)`, (l0, l1, l2) the screen-space barycentrics.
+/// * A chip method: `255 ka + max(0, d) + 255 ks clamp(s, 0, 1)^m`, with d and s the setup's
+///   channel polynomials; for Gouraud (no s) just `255 ka + max(0, d)`, d carrying the
+///   interpolated lit term. This is the chip's output rule: with ks = 0 the power-table term is
+///   0 whether or not the mode has the table.
+///
+/// Neither is clamped to 0..=255 here; [`pixel_of`] saturates.
+#[derive(Debug, Clone)]
+pub struct TriShader {
+    kind: Kind,
+    light: Lighting,
+    /// Depth, affine in screen space (larger is nearer).
+    pub z: Poly2,
+    /// The material index.
+    pub material: usize,
+}
+
+impl TriShader {
+    /// The shader of triangle `t` of mesh `mi`, or None where the setup would skip the
+    /// triangle (zero area, non-finite channels). `grads` from [`shadelsi_setup::prepare`]
+    /// (only kai-smooth uses them).
+    pub fn new(
+        scene: &ScreenScene,
+        grads: &[Vec<Option<Gradient>>],
+        method: RefMethod,
+        mi: usize,
+        t: usize,
+    ) -> Option<TriShader> {
+        let mesh = &scene.meshes[mi];
+        let mat = scene.materials.get(mesh.material)?;
+        let light = Lighting::of(mat);
+        match method {
+            RefMethod::Same(m) => {
+                let ch = triangle_channels(scene, grads, m, mi, t)?;
+                Some(TriShader {
+                    kind: Kind::Poly { d: ch.d, s: ch.s },
+                    light,
+                    z: ch.z,
+                    material: mesh.material,
+                })
+            }
+            RefMethod::Phong => {
+                let idx = mesh.triangles[t];
+                let p = idx.map(|i| mesh.positions[i as usize]);
+                let n = idx.map(|i| mesh.normals[i as usize]);
+                let bary = barycentrics(&p)?;
+                // The same expression as the setup's depth polynomial, so depth tests agree.
+                let z = bary[0]
+                    .scale(p[0][2])
+                    .add(&bary[1].scale(p[1][2]))
+                    .add(&bary[2].scale(p[2][2]));
+                if !z.c.iter().flatten().all(|v| v.is_finite()) {
+                    return None;
+                }
+                Some(TriShader {
+                    kind: Kind::Phong {
+                        bary: Box::new(bary),
+                        n,
+                        light: scene.light,
+                        halfway: scene.halfway,
+                    },
+                    light,
+                    z,
+                    material: mesh.material,
+                })
+            }
+        }
+    }
+
+    /// Intensity (output LSB, unrounded, unsaturated) at screen point (x, y).
+    pub fn intensity(&self, x: f64, y: f64) -> f64 {
+        self.eval(x, y, false).0
+    }
+
+    /// Intensity and its analytic x-derivative (LSB per pixel) at (x, y). Where a `max` or a
+    /// clamp is at its corner the derivative of the side the value is on is taken (0 when the
+    /// argument is not above the lower bound).
+    pub fn intensity_dx(&self, x: f64, y: f64) -> (f64, f64) {
+        self.eval(x, y, true)
+    }
+
+    fn eval(&self, x: f64, y: f64, want_dx: bool) -> (f64, f64) {
+        let l = &self.light;
+        match &self.kind {
+            Kind::Poly { d, s } => {
+                let dv = d.eval(x, y);
+                let (mut v, mut dx) = if dv > 0.0 {
+                    (
+                        l.ambient + dv,
+                        if want_dx { d.gradient(x, y)[0] } else { 0.0 },
+                    )
+                } else {
+                    (l.ambient, 0.0)
+                };
+                if let Some(s) = s {
+                    let sv = s.eval(x, y);
+                    let t = sv.clamp(0.0, 1.0);
+                    let (p, dp) = power(t, l.m);
+                    v += l.ks * p;
+                    if want_dx && sv > 0.0 && sv < 1.0 {
+                        dx += l.ks * dp * s.gradient(x, y)[0];
+                    }
+                }
+                (v, dx)
+            }
+            Kind::Phong {
+                bary,
+                n,
+                light,
+                halfway,
+            } => {
+                let b = bary.map(|b| b.eval(x, y));
+                let np = add(add(scale(n[0], b[0]), scale(n[1], b[1])), scale(n[2], b[2]));
+                let g = add(
+                    add(scale(n[0], bary[0].c[1][0]), scale(n[1], bary[1].c[1][0])),
+                    scale(n[2], bary[2].c[1][0]),
+                );
+                let r = dot(np, np).sqrt();
+                if r.is_nan() || r <= 0.0 {
+                    return (l.ambient, 0.0);
+                }
+                let nn = scale(np, 1.0 / r);
+                // d(N'/|N'|)/dx = (g - N (N.g)) / |N'|
+                let dn = scale(add(g, scale(nn, -dot(nn, g))), 1.0 / r);
+                let (nl, dnl) = (dot(nn, *light), dot(dn, *light));
+                let (nh, dnh) = (dot(nn, *halfway), dot(dn, *halfway));
+                let mut v = l.ambient;
+                let mut dx = 0.0;
+                if nl > 0.0 {
+                    v += l.kd * nl;
+                    dx += l.kd * dnl;
+                }
+                let t = nh.max(0.0);
+                let (p, dp) = power(t, l.m);
+                v += l.ks * p;
+                if nh > 0.0 {
+                    dx += l.ks * dp * dnh;
+                }
+                (v, dx)
+            }
+        }
+    }
+}
+
+/// The 8-bit pixel of an intensity in LSB: nearest integer (half away from zero), saturated.
+#[inline]
+pub fn pixel_of(v: f64) -> u8 {
+    if v.is_nan() {
+        0
+    } else {
+        v.clamp(0.0, LSB).round() as u8
+    }
+}
+
+/// The stored z-buffer value of a depth: `clamp(floor(z 2^bits), 0, 2^bits - 1)`.
+#[inline]
+pub fn quantize_depth(z: f64, zbuf_bits: u32) -> u32 {
+    let max = ((1u64 << zbuf_bits) - 1) as f64;
+    let q = (z * (2f64).powi(zbuf_bits as i32)).floor();
+    if q.is_nan() {
+        0
+    } else {
+        q.clamp(0.0, max) as u32
+    }
+}
+
+/// The order in which the host setup sends triangles: meshes sorted stably by material index,
+/// triangles in mesh order. Pairs (mesh, triangle).
+pub fn draw_order(scene: &ScreenScene) -> Vec<(usize, usize)> {
+    let mut meshes: Vec<usize> = (0..scene.meshes.len()).collect();
+    meshes.sort_by_key(|&m| scene.meshes[m].material);
+    meshes
+        .into_iter()
+        .flat_map(|mi| (0..scene.meshes[mi].triangles.len()).map(move |t| (mi, t)))
+        .collect()
+}
+
+/// The shader of every triangle (None where the setup would skip it), indexed
+/// `[mesh][triangle]`.
+pub fn shaders(scene: &ScreenScene, method: RefMethod) -> Vec<Vec<Option<TriShader>>> {
+    let grads = match method {
+        RefMethod::Same(m) => prepare(scene, m),
+        RefMethod::Phong => Vec::new(),
+    };
+    scene
+        .meshes
+        .iter()
+        .enumerate()
+        .map(|(mi, mesh)| {
+            (0..mesh.triangles.len())
+                .into_par_iter()
+                .map(|t| TriShader::new(scene, &grads, method, mi, t))
+                .collect()
+        })
+        .collect()
+}
+
+/// A reference image.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RefImage {
+    pub width: u32,
+    pub height: u32,
+    pub method: RefMethod,
+    /// Intensity of the visible surface in output LSB, unrounded and unsaturated; 0 for the
+    /// background. Row-major, `width * height`.
+    pub intensity: Vec<f64>,
+    /// The 8-bit pixels: [`pixel_of`] of `intensity`.
+    pub pixels: Vec<u8>,
+    /// Whether any triangle covers the pixel.
+    pub covered: Vec<bool>,
+    /// Material index of the visible surface, [`NO_MATERIAL`] for the background.
+    pub material: Vec<u16>,
+    /// The z-buffer value of the visible surface (0 for the background).
+    pub depth: Vec<u32>,
+    /// The colour ramp of each material (for [`RefImage::rgb`]).
+    pub ramps: Vec<Option<Vec<[u8; 3]>>>,
+}
+
+/// The colour of pixel value `p` under a ramp: colours at evenly spaced intensities 0..=1,
+/// linearly interpolated and rounded; grey (p, p, p) without a ramp (or with fewer than two
+/// colours).
+pub fn ramp_colour(ramp: Option<&[[u8; 3]]>, p: u8) -> [u8; 3] {
+    match ramp {
+        Some(r) if r.len() >= 2 => {
+            let t = f64::from(p) / LSB * (r.len() - 1) as f64;
+            let k = (t.floor() as usize).min(r.len() - 2);
+            let f = t - k as f64;
+            let mut out = [0u8; 3];
+            for (c, o) in out.iter_mut().enumerate() {
+                let a = f64::from(r[k][c]);
+                let b = f64::from(r[k + 1][c]);
+                *o = (a + (b - a) * f).round().clamp(0.0, 255.0) as u8;
+            }
+            out
+        }
+        _ => [p, p, p],
+    }
+}
+
+/// RGB of an 8-bit image given the material of each pixel: each material's ramp applied to the
+/// pixel value; background (material [`NO_MATERIAL`]) black.
+pub fn colourise(pixels: &[u8], material: &[u16], ramps: &[Option<Vec<[u8; 3]>>]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(pixels.len() * 3);
+    for (&p, &m) in pixels.iter().zip(material) {
+        let c = if m == NO_MATERIAL {
+            [0, 0, 0]
+        } else {
+            ramp_colour(ramps.get(m as usize).and_then(|r| r.as_deref()), p)
+        };
+        out.extend_from_slice(&c);
+    }
+    out
+}
+
+impl RefImage {
+    /// RGB bytes (row-major, 3 per pixel): the material's ramp, grey where it has none.
+    pub fn rgb(&self) -> Vec<u8> {
+        colourise(&self.pixels, &self.material, &self.ramps)
+    }
+    /// Covered pixels.
+    pub fn covered_count(&self) -> usize {
+        self.covered.iter().filter(|&&c| c).count()
+    }
+}
+
+/// Render `scene` in f64. `zbuf_bits` is the hw-spec's `depth.zbuf_bits`: depths are quantised
+/// to it and a pixel is written when its value is at least the stored one (stored values start
+/// at 0), in the setup's triangle order, exactly as the model does.
+pub fn render(scene: &ScreenScene, method: RefMethod, zbuf_bits: u32) -> RefImage {
+    let (w, h) = (scene.width as usize, scene.height as usize);
+    let sh = shaders(scene, method);
+    let order = draw_order(scene);
+    // Per triangle in draw order: its coverage and shader; bucketed by row.
+    struct Item<'a> {
+        cov: Coverage,
+        sh: &'a TriShader,
+    }
+    let mut items: Vec<Item> = Vec::new();
+    let mut rows: Vec<Vec<u32>> = vec![Vec::new(); h];
+    for &(mi, t) in &order {
+        let Some(s) = sh[mi][t].as_ref() else {
+            continue;
+        };
+        let mesh = &scene.meshes[mi];
+        let p = mesh.triangles[t].map(|i| mesh.positions[i as usize]);
+        let Ok(cov) = Coverage::new(p.map(|v| [v[0], v[1]])) else {
+            continue;
+        };
+        let ymin = p.iter().map(|v| v[1]).fold(f64::INFINITY, f64::min);
+        let ymax = p.iter().map(|v| v[1]).fold(f64::NEG_INFINITY, f64::max);
+        let j0 = ((ymin - 0.5).ceil().max(0.0)) as usize;
+        let j1 = (ymax - 0.5).floor();
+        if j1 < 0.0 {
+            continue;
+        }
+        let j1 = (j1 as usize).min(h.saturating_sub(1));
+        let id = items.len() as u32;
+        items.push(Item { cov, sh: s });
+        for row in rows.iter_mut().take(j1 + 1).skip(j0) {
+            row.push(id);
+        }
+    }
+    let mut intensity = vec![0.0f64; w * h];
+    let mut covered = vec![false; w * h];
+    let mut material = vec![NO_MATERIAL; w * h];
+    let mut depth = vec![0u32; w * h];
+    intensity
+        .par_chunks_mut(w.max(1))
+        .zip(covered.par_chunks_mut(w.max(1)))
+        .zip(material.par_chunks_mut(w.max(1)))
+        .zip(depth.par_chunks_mut(w.max(1)))
+        .enumerate()
+        .for_each(|(j, (((inten, cov), mat), dep))| {
+            if j >= h {
+                return;
+            }
+            let y = j as f64 + 0.5;
+            for &id in &rows[j] {
+                let it = &items[id as usize];
+                let Some((x0, x1)) = it.cov.row(j as i64, scene.width) else {
+                    continue;
+                };
+                for i in x0 as usize..=x1 as usize {
+                    let x = i as f64 + 0.5;
+                    let zq = quantize_depth(it.sh.z.eval(x, y), zbuf_bits);
+                    if zq >= dep[i] {
+                        dep[i] = zq;
+                        inten[i] = it.sh.intensity(x, y);
+                        cov[i] = true;
+                        mat[i] = it.sh.material.min(NO_MATERIAL as usize - 1) as u16;
+                    }
+                }
+            }
+        });
+    let pixels = intensity.iter().map(|&v| pixel_of(v)).collect();
+    RefImage {
+        width: scene.width,
+        height: scene.height,
+        method,
+        intensity,
+        pixels,
+        covered,
+        material,
+        depth,
+        ramps: scene.materials.iter().map(|m| m.ramp.clone()).collect(),
+    }
+}

@@ -431,7 +431,7 @@ pub fn vertex_gradients(
             let [xx, xy, yy] = ee[v];
             let det = xx * yy - xy * xy;
             let scale2 = (xx + yy) * (xx + yy);
-            if !(det > 1e-9 * scale2) || !det.is_finite() {
+            if !det.is_finite() || det <= 1e-9 * scale2 {
                 return None;
             }
             // inverse of [[xx, xy], [xy, yy]]

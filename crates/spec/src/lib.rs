@@ -785,7 +785,11 @@ impl Spec {
     /// `load` bits) and the shift that places it in the register.
     pub fn load_of(&self, r: RegId) -> Load {
         let f = self.channel(r.chan);
-        let l = if r.chan == 0 { self.loads.d } else { self.loads.s }[r.idx as usize];
+        let l = if r.chan == 0 {
+            self.loads.d
+        } else {
+            self.loads.s
+        }[r.idx as usize];
         Load::new(f, l)
     }
     /// How the depth start value is loaded.

@@ -83,8 +83,13 @@ fn one_changed_value_is_the_first_divergence() {
 
     // Two changes in two clocks: the earlier one is first.
     let col2 = 1 + signals().iter().position(|s| s.name == "wr.pix").unwrap();
-    let (b2, _) = edit_csv(&b, 30, col2, "7");
-    let (b2, _) = edit_csv(&b2, 30, col, "1");
+    // A later clock of the run (the last one at most), and new values that differ from
+    // whatever the model holds there.
+    let later = (a.lines().count() as u64 - 2).min(30);
+    assert!(later > 12, "the run is long enough");
+    let old_at = |c: usize| edit_csv(&b, later, c, "0").1.parse::<i128>().unwrap();
+    let (b2, _) = edit_csv(&b, later, col2, &(old_at(col2) ^ 1).to_string());
+    let (b2, _) = edit_csv(&b2, later, col, &(old_at(col) + 1).to_string());
     let r = diff(&a, &b2, Format::Csv).unwrap();
     assert_eq!(r.first_divergence.unwrap().clock, 12);
     assert_eq!((r.clocks_differing, r.signals_differing), (2, 2));

@@ -103,9 +103,12 @@ fn window_and_signal_filter() {
     assert_eq!(text.lines().count(), 15);
     assert!(text.starts_with("{\"clock\":5,\"bus.valid\":"), "{text}");
 
-    let open = jsonl(&Window::all().with_clocks("30..").unwrap());
-    assert!(open.starts_with("{\"clock\":30,"));
-    assert_eq!(open.lines().count(), rec.rows.len() - 30);
+    // An open window from a clock inside the run (the run is longer than the 5..20 window).
+    let from = rec.rows.len() - 5;
+    assert!(from > 20, "{} clocks", rec.rows.len());
+    let open = jsonl(&Window::all().with_clocks(&format!("{from}..")).unwrap());
+    assert!(open.starts_with(&format!("{{\"clock\":{from},")), "{open}");
+    assert_eq!(open.lines().count(), 5);
     let head = csv(&Window::all().with_clocks("..3").unwrap());
     assert_eq!(head.lines().count(), 4);
 }

@@ -11,7 +11,10 @@ pub struct Enc<'a> {
 
 impl<'a> Enc<'a> {
     pub fn new(spec: &'a Spec) -> Self {
-        Enc { spec, words: vec![] }
+        Enc {
+            spec,
+            words: vec![],
+        }
     }
     fn op(&self, op: u32) -> u64 {
         u64::from(op) << (self.spec.bus.width - self.spec.bus.opcode_bits)
@@ -51,7 +54,11 @@ impl<'a> Enc<'a> {
     /// A register value as a load carries it: its top `load.carried.width` bits. The low bits
     /// must be zero (use [`Enc::loadable`]).
     pub fn load(&mut self, v: i64, load: Load) -> &mut Self {
-        assert_eq!(v & ((1i64 << load.shift) - 1), 0, "low bits of a loaded value must be zero");
+        assert_eq!(
+            v & ((1i64 << load.shift) - 1),
+            0,
+            "low bits of a loaded value must be zero"
+        );
         self.value(v >> load.shift, load.carried.width)
     }
     /// TRI: header, dz, then the mode's triangle registers (values by flat register index).
@@ -65,7 +72,15 @@ impl<'a> Enc<'a> {
         self
     }
     /// SPAN: header (y, x), count, z, then the mode's span registers.
-    pub fn span(&mut self, mode: &Mode, x: u32, y: u32, count: u32, z: i64, regs: &[i64; 8]) -> &mut Self {
+    pub fn span(
+        &mut self,
+        mode: &Mode,
+        x: u32,
+        y: u32,
+        count: u32,
+        z: i64,
+        regs: &[i64; 8],
+    ) -> &mut Self {
         let c = self.spec.frame.coord_bits;
         let h = self.op(self.spec.opcodes.span) | u64::from(y) << c | u64::from(x);
         self.raw(h);

@@ -2,7 +2,7 @@
 #![allow(dead_code)]
 
 use shadelsi_hw::{Chip, Probe, Signal};
-use shadelsi_spec::{mask, Spec};
+use shadelsi_spec::{mask, Load, Spec};
 
 pub const MEM: u32 = 16;
 
@@ -15,6 +15,7 @@ pub fn chip() -> Chip {
 }
 
 /// The command words: FRAME, MODE linear, AMBIENT, TRI (dz, d.d1), two SPANs (count, z, d.f).
+/// Register values go as their loads carry them (the top bits the spec's `loads` name).
 pub fn words(spec: &Spec) -> Vec<u64> {
     let bw = spec.bus.width;
     let op = |code: u32| u64::from(code) << (bw - spec.bus.opcode_bits);
@@ -26,24 +27,25 @@ pub fn words(spec: &Spec) -> Vec<u64> {
             out.push(if sh < 64 { (u >> sh) & mask(bw) } else { 0 });
         }
     };
+    let load = |out: &mut Vec<u64>, v: f64, ld: Load| value(out, ld.quantize(v), ld.carried.width);
     let linear = spec.mode_by_name("linear").expect("mode linear");
     assert_eq!(linear.tri_regs.len(), 1);
     assert_eq!(linear.span_regs.len(), 1);
-    let d = spec.channels.d;
-    let z = spec.depth.fixed();
+    let d1 = spec.load_of(linear.tri_regs[0]);
+    let f = spec.load_of(linear.span_regs[0]);
     let mut w = vec![
         op(spec.opcodes.frame) | u64::from(MEM) << c | u64::from(MEM),
         op(spec.opcodes.mode) | u64::from(linear.code),
         op(spec.opcodes.ambient) | spec.output.ambient_fixed().quantize(2.0) as u64,
         op(spec.opcodes.tri),
     ];
-    value(&mut w, z.quantize(-0.001), z.width); // dz
-    value(&mut w, d.quantize(-3.25), d.width); // d.d1 (negative: exercises signed values)
-    for (x, y, n, z0, f) in [(2u64, 3u64, 5u64, 0.5, 40.0), (1, 4, 6, 0.25, 30.5)] {
+    load(&mut w, -0.001, spec.load_dz()); // dz
+    load(&mut w, -3.25, d1); // d.d1 (negative: exercises signed values)
+    for (x, y, n, z0, v) in [(2u64, 3u64, 5u64, 0.5, 40.0), (1, 4, 6, 0.25, 30.5)] {
         w.push(op(spec.opcodes.span) | y << c | x);
         value(&mut w, n as i64, spec.frame.count_bits);
-        value(&mut w, z.quantize(z0), z.width);
-        value(&mut w, d.quantize(f), d.width);
+        load(&mut w, z0, spec.load_z());
+        load(&mut w, v, f);
     }
     w
 }

@@ -1,0 +1,175 @@
+//! What every subcommand shares: the scene/method/spec arguments, loading them with errors
+//! that name the file and place, atomic output files, exit codes and progress bars.
+
+use anyhow::{anyhow, Context, Result};
+use clap::Args;
+use shadelsi_scene::ScreenScene;
+use shadelsi_setup::Method;
+use shadelsi_spec::Spec;
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+
+/// Exit status for a comparison that failed.
+pub const EXIT_FAIL: i32 = 1;
+/// Exit status for bad input or usage.
+pub const EXIT_INPUT: i32 = 2;
+
+/// A failed comparison (exit 1), as opposed to bad input (exit 2).
+#[derive(Debug)]
+pub struct Failed(pub String);
+impl std::fmt::Display for Failed {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+impl std::error::Error for Failed {}
+
+/// The arguments every subcommand takes.
+#[derive(Args, Debug, Clone)]
+pub struct Common {
+    /// A scene file (JSON) or the name of a built-in scene (`shadelsi scenes` lists them).
+    #[arg(long, default_value = shadelsi_scene::DEFAULT_SCENE)]
+    pub scene: String,
+    /// Shading method: gouraud, bishop, kai-quad, kai-cubic, kai-smooth.
+    #[arg(long, default_value = "kai-cubic")]
+    pub method: String,
+    /// Hardware specification file (default: the built-in hw-spec/shadelsi.json).
+    #[arg(long)]
+    pub spec: Option<PathBuf>,
+    /// Output file.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+impl Common {
+    pub fn spec(&self) -> Result<Spec> {
+        load_spec(self.spec.as_deref())
+    }
+    pub fn scene(&self) -> Result<ScreenScene> {
+        let s = shadelsi_scene::resolve(&self.scene).map_err(|e| anyhow!("{e}"))?;
+        for w in &s.warnings {
+            eprintln!("warning: {}: {w}", self.scene);
+        }
+        Ok(s)
+    }
+    pub fn method(&self) -> Result<Method> {
+        parse_method(&self.method)
+    }
+    /// The output path, or `default` when none was given.
+    pub fn out_or(&self, default: impl Into<PathBuf>) -> PathBuf {
+        self.out.clone().unwrap_or_else(|| default.into())
+    }
+    /// A file-name stem for default outputs: `<scene>-<method>`.
+    pub fn stem(&self) -> String {
+        let scene = Path::new(&self.scene)
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| self.scene.clone());
+        format!("{scene}-{}", self.method)
+    }
+}
+
+pub fn load_spec(path: Option<&Path>) -> Result<Spec> {
+    match path {
+        Some(p) => Spec::load(p).map_err(|e| anyhow!("{e}")),
+        None => Ok(Spec::builtin()),
+    }
+}
+
+pub fn parse_method(s: &str) -> Result<Method> {
+    Method::parse(s).ok_or_else(|| {
+        anyhow!(
+            "--method: unknown method `{s}`, expected one of {}",
+            Method::names()
+        )
+    })
+}
+
+/// Write a file atomically: the content goes to a temporary file beside `path`, which is
+/// renamed over `path` only when `write` succeeds. No partial file is ever left behind.
+pub fn write_atomic(path: &Path, write: impl FnOnce(&mut dyn Write) -> Result<()>) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".shadelsi-")
+        .tempfile_in(&dir)
+        .with_context(|| format!("{}: cannot create the output file", path.display()))?;
+    {
+        let mut w = std::io::BufWriter::new(tmp.as_file_mut());
+        write(&mut w).with_context(|| format!("{}: writing failed", path.display()))?;
+        w.flush()
+            .with_context(|| format!("{}: writing failed", path.display()))?;
+    }
+    // Temporary files are private (0600); an output file gets the usual mode.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let _ = tmp
+            .as_file()
+            .set_permissions(std::fs::Permissions::from_mode(0o644));
+    }
+    tmp.persist(path)
+        .map_err(|e| anyhow!("{}: cannot write: {}", path.display(), e.error))?;
+    Ok(())
+}
+
+/// Encode an 8-bit grey image as PNG into `w`.
+pub fn write_png_gray(w: &mut dyn Write, width: u32, height: u32, px: &[u8]) -> Result<()> {
+    let mut buf = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut buf).write_image_gray(width, height, px)?;
+    w.write_all(&buf)?;
+    Ok(())
+}
+
+/// Encode an RGB image as PNG into `w`.
+pub fn write_png_rgb(w: &mut dyn Write, width: u32, height: u32, px: &[u8]) -> Result<()> {
+    use image::ImageEncoder;
+    let mut buf = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut buf).write_image(
+        px,
+        width,
+        height,
+        image::ExtendedColorType::Rgb8,
+    )?;
+    w.write_all(&buf)?;
+    Ok(())
+}
+
+trait GrayExt {
+    fn write_image_gray(self, w: u32, h: u32, px: &[u8]) -> image::ImageResult<()>;
+}
+impl<W: Write> GrayExt for image::codecs::png::PngEncoder<W> {
+    fn write_image_gray(self, w: u32, h: u32, px: &[u8]) -> image::ImageResult<()> {
+        use image::ImageEncoder;
+        self.write_image(px, w, h, image::ExtendedColorType::L8)
+    }
+}
+
+/// A progress bar on stderr, hidden when stderr is not a terminal.
+pub fn progress(len: u64, what: &str) -> indicatif::ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let pb = indicatif::ProgressBar::new(len);
+    pb.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {percent}% {elapsed}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    pb.set_message(what.to_string());
+    pb
+}
+
+/// A duration in nanoseconds, in a readable unit.
+pub fn fmt_ns(ns: f64) -> String {
+    if ns >= 1e9 {
+        format!("{:.3} s", ns / 1e9)
+    } else if ns >= 1e6 {
+        format!("{:.3} ms", ns / 1e6)
+    } else if ns >= 1e3 {
+        format!("{:.3} us", ns / 1e3)
+    } else {
+        format!("{ns:.0} ns")
+    }
+}

@@ -1,0 +1,58 @@
+//! Running the model on a scene: setup, the chip, and a progress bar for long runs.
+
+use crate::common::progress;
+use anyhow::{anyhow, Result};
+use shadelsi_hw::{Chip, Driver, NoProbe, Probe, RunResult};
+use shadelsi_scene::ScreenScene;
+use shadelsi_setup::{setup, Method, Setup, SetupOptions};
+use shadelsi_spec::Spec;
+
+/// Clocks per slice between progress-bar updates.
+const SLICE: u64 = 1 << 20;
+
+pub fn do_setup(
+    spec: &Spec,
+    scene: &ScreenScene,
+    method: Method,
+    opts: SetupOptions,
+) -> Result<Setup> {
+    setup(spec, scene, method, opts).map_err(|e| anyhow!("{}: {e}", scene.name))
+}
+
+/// Run the chip over the setup's words with an optional probe and clock limit.
+pub fn simulate<P: Probe>(
+    spec: &Spec,
+    scene: &ScreenScene,
+    s: &Setup,
+    probe: &mut P,
+    max_clocks: Option<u64>,
+) -> (Chip, RunResult) {
+    let mut chip = Chip::new(spec, scene.width, scene.height);
+    let mut d = Driver::new(&s.words);
+    // A rough clock estimate for the bar: words plus pixels.
+    let est = s.words.len() as u64 + s.stats.pixels * 2;
+    let pb = if est > 50 * SLICE {
+        progress(est, "simulating")
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let limit = max_clocks.unwrap_or(u64::MAX);
+    let mut done = false;
+    while !done && chip.counters().clocks < limit {
+        let n = SLICE.min(limit - chip.counters().clocks);
+        done = d.run(&mut chip, probe, n);
+        pb.set_position(chip.counters().clocks.min(est));
+    }
+    pb.finish_and_clear();
+    let r = RunResult {
+        counters: *chip.counters(),
+        status: *chip.status(),
+        truncated: !done,
+    };
+    (chip, r)
+}
+
+/// Run untraced.
+pub fn simulate_plain(spec: &Spec, scene: &ScreenScene, s: &Setup) -> (Chip, RunResult) {
+    simulate(spec, scene, s, &mut NoProbe, None)
+}
