@@ -30,6 +30,9 @@ pub struct Args {
     /// Skip the per-scene pixels-per-clock table.
     #[arg(long)]
     pub no_scenes: bool,
+    /// Measure only the untraced model (setup once, then the model `--runs` times).
+    #[arg(long)]
+    pub model_only: bool,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -82,6 +85,17 @@ pub fn run(a: Args) -> Result<()> {
         model.push(clocks as f64 / t);
     }
     let model_cps = median(model);
+    if a.model_only {
+        let v = json!({"runs": runs, "model_clocks_per_s": model_cps, "model_clocks": clocks,
+            "stress_pixels_per_clock": ppc_stress, "stress_triangles": stress.triangle_count()});
+        if a.json {
+            println!("{v}");
+        } else {
+            println!("model, no probe: {:.1} M clocks/s (median of {runs}) over {clocks} clocks, {:.3} pixels/clock",
+                model_cps / 1e6, ppc_stress);
+        }
+        return Ok(());
+    }
 
     // Traced runs to a file, on the same stream (a window of the first clocks keeps the files
     // at a sensible size; the untraced rate is measured on the same window).

@@ -126,6 +126,10 @@ struct CMode {
     phases: u8,
     nadd: [u8; MAX_PHASES],
     add: [[(u8, u8); 4]; MAX_PHASES],
+    /// Per phase and channel: the bit mask of registers (f = bit 0 .. D2 = bit 2) that take
+    /// their next difference. Equivalent to `add` (the spec allows only `r += next(r)` in one
+    /// channel, each register at most once a phase), in the form the hot loop steps.
+    steps: [[u8; CHANNELS]; MAX_PHASES],
     specular: bool,
 }
 
@@ -198,6 +202,304 @@ enum Dec {
     },
 }
 
+/// Constants of the datapath derived from the spec once, at construction.
+#[derive(Debug, Clone, Copy)]
+struct Cfg {
+    cmodes: [CMode; MAX_MODES],
+    reg_sh: [u32; NREGS],
+    z_sh: u32,
+    coord_mask: u64,
+    fd_shift: u32,
+    fs_shift: u32,
+    table_max: i64,
+    table_shift: u32,
+    half: u32,
+    out_shift: u32,
+    pix_max: u32,
+    tap_max: i64,
+    z_shift: u32,
+    zq_max: i64,
+}
+
+/// The pixel pipeline's state: the active bank in the array and the two pipeline registers.
+#[derive(Debug, Clone, Copy, Default)]
+struct Pipe {
+    act: Bank,
+    active: bool,
+    phase: u8,
+    s2: Stage2,
+    s3: Stage3,
+}
+
+/// The frame-buffer memory as the writer sees it.
+struct Mem<'a> {
+    fb: &'a mut [u8],
+    zbuf: &'a mut [u32],
+    w: u32,
+    h: u32,
+}
+
+/// Stage 3: pixel writer (depth test and frame-buffer write). Returns (written, address
+/// error).
+#[inline(always)]
+fn stage3(p: &Pipe, m: &mut Mem, c: &mut Counters) -> (bool, bool) {
+    if !p.s3.valid {
+        return (false, false);
+    }
+    let s = p.s3;
+    if s.x < m.w && s.y < m.h {
+        return (write_pixel(m, s.x, s.y, s.zq, s.pix, c), false);
+    }
+    (false, true)
+}
+
+/// The output stage's arithmetic: table address, table entry, pixel and z-buffer key.
+#[inline(always)]
+fn output(
+    cfg: &Cfg,
+    table: &[u32],
+    fd: i64,
+    fs: i64,
+    z: i64,
+    specular: bool,
+    ambient: u32,
+) -> (u32, u32, u8, u32) {
+    let tap = if fd < 0 {
+        0
+    } else {
+        (fd >> cfg.fd_shift).min(cfg.tap_max)
+    };
+    let (mut idx, mut specv) = (0u32, 0u32);
+    if specular {
+        let t = ((fs >> cfg.fs_shift) + 1) >> 1;
+        idx = t.clamp(0, cfg.table_max) as u32;
+        specv = table[idx as usize];
+    }
+    let sum = ambient as i64 + tap + ((specv as i64) << cfg.table_shift);
+    let pix = (((sum + cfg.half as i64) >> cfg.out_shift) as u32).min(cfg.pix_max) as u8;
+    let zq = (z >> cfg.z_shift).clamp(0, cfg.zq_max) as u32;
+    (idx, specv, pix, zq)
+}
+
+/// The writer's depth test and write at a checked address.
+#[inline(always)]
+fn write_pixel(m: &mut Mem, x: u32, y: u32, zq: u32, pix: u8, c: &mut Counters) -> bool {
+    let a = y as usize * m.w as usize + x as usize;
+    if zq >= m.zbuf[a] {
+        m.zbuf[a] = zq;
+        m.fb[a] = pix;
+        c.pixels_written += 1;
+        true
+    } else {
+        c.depth_fail += 1;
+        false
+    }
+}
+
+/// Stage 2: output stage (power table, combine, round, saturate). Returns the table address,
+/// the table entry and the pixel (for the probe).
+#[inline(always)]
+fn stage2(p: &mut Pipe, cfg: &Cfg, table: &[u32]) -> (u32, u32, u8) {
+    if !p.s2.valid {
+        p.s3.valid = false;
+        return (0, 0, 0);
+    }
+    let s = p.s2;
+    let (idx, specv, pix, zq) = output(cfg, table, s.fd, s.fs, s.z, s.specular, s.ambient);
+    p.s3 = Stage3 {
+        valid: true,
+        x: s.x,
+        y: s.y,
+        zq,
+        pix,
+    };
+    (idx, specv, pix)
+}
+
+/// Stage 1 with a span in the array: the adders and the span unit.
+#[inline(always)]
+fn stage1(p: &mut Pipe, cfg: &Cfg, c: &mut Counters) {
+    c.busy_clocks += 1;
+    let m = &cfg.cmodes[p.act.mode as usize];
+    let ph = p.phase as usize;
+    if ph == 0 {
+        p.s2 = Stage2 {
+            valid: true,
+            x: p.act.x,
+            y: p.act.y,
+            z: p.act.z,
+            fd: p.act.regs[0],
+            fs: p.act.regs[REGS_PER_CHANNEL],
+            specular: m.specular,
+            ambient: p.act.ambient,
+        };
+        c.pixels += 1;
+    } else {
+        p.s2.valid = false;
+    }
+    // All adders read the old register values and write on the same edge: stepping each
+    // channel from f upward reads every addend before it is overwritten.
+    let (d, s) = p.act.regs.split_at_mut(REGS_PER_CHANNEL);
+    step_channel(d, m.steps[ph][0], cfg.reg_sh[0]);
+    step_channel(s, m.steps[ph][1], cfg.reg_sh[REGS_PER_CHANNEL]);
+    if ph + 1 == m.phases as usize {
+        p.phase = 0;
+        p.act.x = (p.act.x + 1) & cfg.coord_mask as u32;
+        p.act.z = wrap_add(p.act.z, p.act.dz, cfg.z_sh);
+        p.act.count -= 1;
+        if p.act.count == 0 {
+            p.active = false;
+        }
+    } else {
+        p.phase += 1;
+    }
+}
+
+/// One channel's adders: `r[i] += r[i + 1]` for every bit i of `mask`, old values on the
+/// right-hand side (ascending order makes the in-place update read them before they change).
+#[inline(always)]
+fn step_channel(r: &mut [i64], mask: u8, sh: u32) {
+    match mask {
+        0 => {}
+        0b001 => r[0] = wrap_add(r[0], r[1], sh),
+        0b011 => {
+            r[0] = wrap_add(r[0], r[1], sh);
+            r[1] = wrap_add(r[1], r[2], sh);
+        }
+        0b111 => {
+            r[0] = wrap_add(r[0], r[1], sh);
+            r[1] = wrap_add(r[1], r[2], sh);
+            r[2] = wrap_add(r[2], r[3], sh);
+        }
+        _ => {
+            for i in 0..REGS_PER_CHANNEL - 1 {
+                if mask & (1 << i) != 0 {
+                    r[i] = wrap_add(r[i], r[i + 1], sh);
+                }
+            }
+        }
+    }
+}
+
+/// `k` clocks of stages 3, 2 and 1 inside one span, on scalar locals: the same arithmetic as
+/// [`stage3`], [`stage2`] and [`stage1`] (shared through [`output`], [`write_pixel`] and
+/// [`wrap_add`]), with the mode's constants hoisted. Requires that every pixel in the pipeline
+/// registers belongs to the active span, that the span stays inside the frame, and that the
+/// span does not end within the `k` clocks.
+///
+/// The adder patterns of the built-in modes get their own compiled copy (the masks as
+/// constants); any other pattern a spec defines runs the generic copy.
+#[inline(always)]
+fn span_kernel(p: &mut Pipe, cfg: &Cfg, table: &[u32], mem: &mut Mem, c: &mut Counters, k: u64) {
+    if k == 0 {
+        return;
+    }
+    let m = cfg.cmodes[p.act.mode as usize];
+    let st = m.steps;
+    match (m.phases, st[0], st[1]) {
+        (1, [0b001, 0], _) => kernel::<false, 0b001, 0, 0, 0>(p, cfg, table, mem, c, k),
+        (1, [0b011, 0b011], _) => kernel::<false, 0b011, 0b011, 0, 0>(p, cfg, table, mem, c, k),
+        (1, [0b111, 0], _) => kernel::<false, 0b111, 0, 0, 0>(p, cfg, table, mem, c, k),
+        (2, [0b111, 0], [0, 0b111]) => kernel::<true, 0b111, 0, 0, 0b111>(p, cfg, table, mem, c, k),
+        _ => kernel::<false, 0xff, 0xff, 0xff, 0xff>(p, cfg, table, mem, c, k),
+    }
+}
+
+/// The kernel of [`span_kernel`]. `TWO`: two clock phases; `D0, S0, D1, S1`: the step masks
+/// of channels d and s in phases 0 and 1; 0xff means "read them from the mode".
+#[inline(always)]
+fn kernel<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u8>(
+    p: &mut Pipe,
+    cfg: &Cfg,
+    table: &[u32],
+    mem: &mut Mem,
+    c: &mut Counters,
+    k: u64,
+) {
+    let m = cfg.cmodes[p.act.mode as usize];
+    let generic = D0 == 0xff;
+    let (sh_d, sh_s, sh_z) = (cfg.reg_sh[0], cfg.reg_sh[REGS_PER_CHANNEL], cfg.z_sh);
+    let (y, ambient, specular, dz) = (p.act.y, p.act.ambient, m.specular, p.act.dz);
+    let last = if generic { m.phases - 1 } else { u8::from(TWO) };
+    let coord = cfg.coord_mask as u32;
+    let r = p.act.regs;
+    let mut dr = [r[0], r[1], r[2], r[3]];
+    let mut sr = [r[4], r[5], r[6], r[7]];
+    let (mut x, mut z, mut count, mut ph) = (p.act.x, p.act.z, p.act.count, p.phase);
+    let mut q2 = p.s2;
+    let mut q3 = p.s3;
+    let (mut pixels, mut written, mut failed) = (0u64, 0u64, 0u64);
+    let mut q3_loaded = false;
+    for _ in 0..k {
+        if q3.valid {
+            let a = y as usize * mem.w as usize + q3.x as usize;
+            if q3.zq >= mem.zbuf[a] {
+                mem.zbuf[a] = q3.zq;
+                mem.fb[a] = q3.pix;
+                written += 1;
+            } else {
+                failed += 1;
+            }
+        }
+        q3.valid = q2.valid;
+        if q2.valid {
+            let (_, _, pix, zq) = output(cfg, table, q2.fd, q2.fs, q2.z, specular, ambient);
+            q3.x = q2.x;
+            q3.zq = zq;
+            q3.pix = pix;
+            q3_loaded = true;
+        }
+        q2.valid = ph == 0;
+        if ph == 0 {
+            q2.x = x;
+            q2.z = z;
+            q2.fd = dr[0];
+            q2.fs = sr[0];
+            pixels += 1;
+        }
+        if generic {
+            let (md, ms) = (m.steps[ph as usize][0], m.steps[ph as usize][1]);
+            step_channel(&mut dr, md, sh_d);
+            step_channel(&mut sr, ms, sh_s);
+        } else if TWO && ph == 1 {
+            step_channel(&mut dr, D1, sh_d);
+            step_channel(&mut sr, S1, sh_s);
+        } else {
+            step_channel(&mut dr, D0, sh_d);
+            step_channel(&mut sr, S0, sh_s);
+        }
+        if ph == last {
+            ph = 0;
+            x = (x + 1) & coord;
+            z = wrap_add(z, dz, sh_z);
+            count -= 1;
+        } else {
+            ph += 1;
+        }
+    }
+    // The fields the loop holds constant, where it loaded the register (an invalid pipeline
+    // register keeps its old fields, as in the stage functions).
+    if pixels > 0 {
+        q2.y = y;
+        q2.specular = specular;
+        q2.ambient = ambient;
+    }
+    if q3_loaded {
+        q3.y = y;
+    }
+    p.act.regs = [dr[0], dr[1], dr[2], dr[3], sr[0], sr[1], sr[2], sr[3]];
+    p.act.x = x;
+    p.act.z = z;
+    p.act.count = count;
+    p.phase = ph;
+    p.s2 = q2;
+    p.s3 = q3;
+    c.busy_clocks += k;
+    c.pixels += pixels;
+    c.pixels_written += written;
+    c.depth_fail += failed;
+}
+
 /// Combinational values of the last clock, kept for the probe.
 #[derive(Debug, Clone, Copy, Default)]
 struct Comb {
@@ -213,27 +515,15 @@ struct Comb {
 /// The chip and its frame-buffer memory.
 pub struct Chip {
     spec: Spec,
+    cfg: Cfg,
+    p: Pipe,
     modes: Vec<Mode>,
-    cmodes: [CMode; MAX_MODES],
-    reg_sh: [u32; NREGS],
-    z_sh: u32,
     bus_mask: u64,
     op_shift: u32,
     op_mask: u64,
     mode_mask: u64,
-    coord_mask: u64,
     coord_bits: u32,
     max_span: u32,
-    fd_shift: u32,
-    fs_shift: u32,
-    table_max: i64,
-    table_shift: u32,
-    half: u32,
-    out_shift: u32,
-    pix_max: u32,
-    tap_max: i64,
-    z_shift: u32,
-    zq_max: i64,
     table_entry_mask: u64,
     table_index_bits: u32,
     // Decoder schedules per mode code.
@@ -247,11 +537,6 @@ pub struct Chip {
     acc: u64,
     pend: Bank,
     pend_ready: bool,
-    act: Bank,
-    active: bool,
-    phase: u8,
-    s2: Stage2,
-    s3: Stage3,
     table: Vec<u32>,
     frame_w: u32,
     frame_h: u32,
@@ -296,6 +581,7 @@ impl Chip {
                 c.nadd[pi] = p.len() as u8;
                 for (ai, (d, a)) in p.iter().enumerate() {
                     c.add[pi][ai] = (d.flat() as u8, a.flat() as u8);
+                    c.steps[pi][d.chan as usize] |= 1 << d.idx;
                 }
             }
             let ss = &mut span_sched[m.code as usize];
@@ -325,26 +611,29 @@ impl Chip {
         let signals = signals::build(spec);
         let n = signals.len();
         Chip {
-            cmodes,
-            reg_sh,
-            z_sh: 64 - spec.depth.width,
+            cfg: Cfg {
+                cmodes,
+                reg_sh,
+                z_sh: 64 - spec.depth.width,
+                coord_mask: mask(spec.frame.coord_bits),
+                fd_shift: spec.channels.d.frac - o.frac,
+                fs_shift: spec.channels.s.frac - t - 1,
+                table_max: 1 << t,
+                table_shift: o.frac - o.table_frac,
+                half: if o.frac > 0 { 1 << (o.frac - 1) } else { 0 },
+                out_shift: o.frac,
+                pix_max: mask(o.pixel_bits) as u32,
+                tap_max: mask(o.pixel_bits + 1 + o.frac) as i64,
+                z_shift: spec.depth.frac - spec.depth.zbuf_bits,
+                zq_max: mask(spec.depth.zbuf_bits) as i64,
+            },
+            p: Pipe::default(),
             bus_mask: mask(bw),
             op_shift: bw - spec.bus.opcode_bits,
             op_mask: mask(spec.bus.opcode_bits),
             mode_mask: mask(spec.bus.mode_bits),
-            coord_mask: mask(spec.frame.coord_bits),
             coord_bits: spec.frame.coord_bits,
             max_span: spec.frame.max_span,
-            fd_shift: spec.channels.d.frac - o.frac,
-            fs_shift: spec.channels.s.frac - t - 1,
-            table_max: 1 << t,
-            table_shift: o.frac - o.table_frac,
-            half: if o.frac > 0 { 1 << (o.frac - 1) } else { 0 },
-            out_shift: o.frac,
-            pix_max: mask(o.pixel_bits) as u32,
-            tap_max: mask(o.pixel_bits + 1 + o.frac) as i64,
-            z_shift: spec.depth.frac - spec.depth.zbuf_bits,
-            zq_max: mask(spec.depth.zbuf_bits) as i64,
             table_entry_mask: o.table_fixed().mask(),
             table_index_bits: o.table_index_bits(),
             span_sched,
@@ -356,11 +645,6 @@ impl Chip {
             acc: 0,
             pend: Bank::default(),
             pend_ready: false,
-            act: Bank::default(),
-            active: false,
-            phase: 0,
-            s2: Stage2::default(),
-            s3: Stage3::default(),
             table: vec![0; o.table_len()],
             frame_w: mem_w,
             frame_h: mem_h,
@@ -425,9 +709,9 @@ impl Chip {
         self.fifo_len == 0
             && matches!(self.dec, Dec::Idle)
             && !self.pend_ready
-            && !self.active
-            && !self.s2.valid
-            && !self.s3.valid
+            && !self.p.active
+            && !self.p.s2.valid
+            && !self.p.s3.valid
     }
 
     /// Advance one clock with no probe. Returns whether a presented word was accepted.
@@ -471,103 +755,28 @@ impl Chip {
 
     #[inline(always)]
     fn drained(&self) -> bool {
-        !self.active && !self.pend_ready && !self.s2.valid && !self.s3.valid
+        !self.p.active && !self.pend_ready && !self.p.s2.valid && !self.p.s3.valid
     }
 
     #[inline(always)]
     fn step_inner(&mut self, bus: BusIn) -> bool {
         let pend_ready0 = self.pend_ready;
         let drained0 = self.drained();
-
-        // Stage 3: pixel writer (depth test and frame-buffer write).
-        let mut pass = false;
-        if self.s3.valid {
-            let s = self.s3;
-            if s.x < self.frame_w && s.y < self.frame_h {
-                let a = s.y as usize * self.frame_w as usize + s.x as usize;
-                if s.zq >= self.zbuf[a] {
-                    self.zbuf[a] = s.zq;
-                    self.fb[a] = s.pix;
-                    self.counters.pixels_written += 1;
-                    pass = true;
-                } else {
-                    self.counters.depth_fail += 1;
-                }
-            } else {
-                self.flag(err::ADDR);
-            }
+        let mut mem = Mem {
+            fb: &mut self.fb,
+            zbuf: &mut self.zbuf,
+            w: self.frame_w,
+            h: self.frame_h,
+        };
+        let (pass, addr) = stage3(&self.p, &mut mem, &mut self.counters);
+        if addr {
+            self.flag(err::ADDR);
         }
-
-        // Stage 2: output stage (power table, combine, round, saturate).
-        let mut idx = 0u32;
-        let mut specv = 0u32;
-        let mut pix = 0u8;
-        if self.s2.valid {
-            let s = self.s2;
-            let tap = if s.fd < 0 {
-                0
-            } else {
-                (s.fd >> self.fd_shift).min(self.tap_max)
-            };
-            if s.specular {
-                let t = ((s.fs >> self.fs_shift) + 1) >> 1;
-                idx = t.clamp(0, self.table_max) as u32;
-                specv = self.table[idx as usize];
-            }
-            let sum = s.ambient as i64 + tap + ((specv as i64) << self.table_shift);
-            pix = (((sum + self.half as i64) >> self.out_shift) as u32).min(self.pix_max) as u8;
-            let zq = (s.z >> self.z_shift).clamp(0, self.zq_max) as u32;
-            self.s3 = Stage3 {
-                valid: true,
-                x: s.x,
-                y: s.y,
-                zq,
-                pix,
-            };
+        let (idx, specv, pix) = stage2(&mut self.p, &self.cfg, &self.table);
+        if self.p.active {
+            stage1(&mut self.p, &self.cfg, &mut self.counters);
         } else {
-            self.s3.valid = false;
-        }
-
-        // Stage 1: the adder array and the span unit.
-        if self.active {
-            self.counters.busy_clocks += 1;
-            let m = self.cmodes[self.act.mode as usize];
-            let ph = self.phase as usize;
-            if ph == 0 {
-                self.s2 = Stage2 {
-                    valid: true,
-                    x: self.act.x,
-                    y: self.act.y,
-                    z: self.act.z,
-                    fd: self.act.regs[0],
-                    fs: self.act.regs[REGS_PER_CHANNEL],
-                    specular: m.specular,
-                    ambient: self.act.ambient,
-                };
-                self.counters.pixels += 1;
-            } else {
-                self.s2.valid = false;
-            }
-            // All adders read the old register values and write on the same edge.
-            let old = self.act.regs;
-            for a in 0..m.nadd[ph] as usize {
-                let (d, s) = m.add[ph][a];
-                let (d, s) = (d as usize, s as usize);
-                self.act.regs[d] = wrap_add(old[d], old[s], self.reg_sh[d]);
-            }
-            if ph + 1 == m.phases as usize {
-                self.phase = 0;
-                self.act.x = (self.act.x + 1) & self.coord_mask as u32;
-                self.act.z = wrap_add(self.act.z, self.act.dz, self.z_sh);
-                self.act.count -= 1;
-                if self.act.count == 0 {
-                    self.active = false;
-                }
-            } else {
-                self.phase += 1;
-            }
-        } else {
-            self.s2.valid = false;
+            self.p.s2.valid = false;
             if self.eos_seen && self.fifo_len == 0 && matches!(self.dec, Dec::Idle) {
                 self.counters.idle_clocks += 1;
             } else {
@@ -575,15 +784,31 @@ impl Chip {
             }
         }
         // Span switch: the pending bank moves to the array on the edge where it frees up.
-        if !self.active && pend_ready0 {
-            self.act = self.pend;
-            self.active = true;
-            self.phase = 0;
+        if !self.p.active && pend_ready0 {
+            self.p.act = self.pend;
+            self.p.active = true;
+            self.p.phase = 0;
             self.pend_ready = false;
             self.counters.spans += 1;
         }
+        let (pop, ready, accepted) = self.front(bus, pend_ready0, drained0);
+        self.counters.clocks += 1;
+        self.comb = Comb {
+            bus,
+            ready,
+            pop,
+            idx,
+            spec: specv,
+            pix,
+            pass,
+        };
+        accepted
+    }
 
-        // Decoder: takes at most one word from the FIFO.
+    /// The front end: the decoder takes at most one word from the FIFO, then the FIFO takes
+    /// the bus word if it has room. Returns (pop, ready, accepted).
+    #[inline(always)]
+    fn front(&mut self, bus: BusIn, pend_ready0: bool, drained0: bool) -> (bool, bool, bool) {
         let mut pop = false;
         if self.fifo_len > 0 {
             let w = self.fifo[self.fifo_head];
@@ -600,7 +825,6 @@ impl Chip {
             self.dec = Dec::Idle;
             self.acc = 0;
         }
-
         // Bus: the FIFO takes a word when it has room, counting the word the decoder pops in
         // the same clock (read and write in one clock, as a dual-ported FIFO does).
         let ready = self.fifo_len + usize::from(pop) < self.fifo.len();
@@ -619,17 +843,73 @@ impl Chip {
         if bus.eos {
             self.eos_seen = true;
         }
-        self.counters.clocks += 1;
-        self.comb = Comb {
-            bus,
-            ready,
-            pop,
-            idx,
-            spec: specv,
-            pix,
-            pass,
+        (pop, ready, accepted)
+    }
+
+    /// True when, inside a stretch (array busy, so not drained), the decoder cannot take the
+    /// word at the head of the FIFO this clock, nor in any later clock of the stretch: it is
+    /// idle, a span waits in the pending bank, and the head word is a command that writes the
+    /// pending bank (or TABLE or FRAME, which wait for the drain).
+    #[inline(always)]
+    fn front_blocked(&self) -> bool {
+        if !self.pend_ready || self.fifo_len == 0 || !matches!(self.dec, Dec::Idle) {
+            return false;
+        }
+        let op = ((self.fifo[self.fifo_head] >> self.op_shift) & self.op_mask) as u32;
+        let o = &self.spec.opcodes;
+        [o.span, o.tri, o.mode, o.ambient, o.table, o.frame].contains(&op)
+    }
+
+    /// Clocks that the array and the front end can be simulated apart from each other: the
+    /// active span's clocks before its last one, while nothing in the pipeline can leave the
+    /// frame. 0 when that does not hold.
+    ///
+    /// In such a stretch the two halves of the chip do not interact: the span switch happens
+    /// only on the span's last clock, a TABLE or FRAME command waits (the pipeline is not
+    /// drained), and the decoder writes only the pending bank, which the array does not read.
+    #[inline(always)]
+    fn stretch(&self) -> u64 {
+        if !self.p.active {
+            return 0;
+        }
+        let inside = |x: u32, y: u32, n: u32| {
+            y < self.frame_h && u64::from(x) + u64::from(n) <= u64::from(self.frame_w)
         };
-        accepted
+        if !inside(self.p.act.x, self.p.act.y, self.p.act.count)
+            || (self.p.s2.valid && !inside(self.p.s2.x, self.p.s2.y, 1))
+            || (self.p.s3.valid && !inside(self.p.s3.x, self.p.s3.y, 1))
+        {
+            return 0;
+        }
+        let cpp = u64::from(self.cfg.cmodes[self.p.act.mode as usize].phases);
+        (u64::from(self.p.act.count) * cpp - u64::from(self.p.phase)).saturating_sub(1)
+    }
+
+    /// `k` clocks of the array and the output pipeline alone (see [`Chip::stretch`]).
+    #[inline(always)]
+    fn array_stretch(&mut self, k: u64) {
+        // On local copies, so that the loop keeps the state in registers.
+        let mut p = self.p;
+        let mut c = self.counters;
+        let cfg = self.cfg;
+        let mut mem = Mem {
+            fb: &mut self.fb,
+            zbuf: &mut self.zbuf,
+            w: self.frame_w,
+            h: self.frame_h,
+        };
+        let table = &self.table[..];
+        // Two plain clocks flush the previous span's pixels out of the pipeline registers;
+        // from then on every pixel in flight belongs to this span (same y, mode, ambient).
+        let head = k.min(2);
+        for _ in 0..head {
+            stage3(&p, &mut mem, &mut c);
+            stage2(&mut p, &cfg, table);
+            stage1(&mut p, &cfg, &mut c);
+        }
+        span_kernel(&mut p, &cfg, table, &mut mem, &mut c, k - head);
+        self.p = p;
+        self.counters = c;
     }
 
     /// Decode one word; returns whether it was consumed this clock.
@@ -643,8 +923,8 @@ impl Chip {
                     if pend_ready0 {
                         return false;
                     }
-                    let y = (w >> self.coord_bits) & self.coord_mask;
-                    let x = w & self.coord_mask;
+                    let y = (w >> self.coord_bits) & self.cfg.coord_mask;
+                    let x = w & self.cfg.coord_mask;
                     self.pend.y = y as u32;
                     self.pend.x = x as u32;
                     self.dec = Dec::Span {
@@ -664,7 +944,7 @@ impl Chip {
                         return false;
                     }
                     let code = (w & self.mode_mask) as usize;
-                    if self.cmodes[code].defined {
+                    if self.cfg.cmodes[code].defined {
                         self.pend.mode = code as u8;
                     } else {
                         self.flag(err::MODE);
@@ -690,8 +970,8 @@ impl Chip {
                     if !drained0 {
                         return false;
                     }
-                    let h = ((w >> self.coord_bits) & self.coord_mask) as u32;
-                    let wd = (w & self.coord_mask) as u32;
+                    let h = ((w >> self.coord_bits) & self.cfg.coord_mask) as u32;
+                    let wd = (w & self.cfg.coord_mask) as u32;
                     if wd > self.mem_w || h > self.mem_h {
                         self.flag(err::ADDR);
                     } else {
@@ -756,11 +1036,11 @@ impl Chip {
         self.acc = 0;
         match f.target {
             Target::Reg(r) => {
-                let width = 64 - self.reg_sh[r as usize];
+                let width = 64 - self.cfg.reg_sh[r as usize];
                 self.pend.regs[r as usize] = sext(v & mask(width), width);
             }
-            Target::Z => self.pend.z = sext(v & mask(64 - self.z_sh), 64 - self.z_sh),
-            Target::Dz => self.pend.dz = sext(v & mask(64 - self.z_sh), 64 - self.z_sh),
+            Target::Z => self.pend.z = sext(v & mask(64 - self.cfg.z_sh), 64 - self.cfg.z_sh),
+            Target::Dz => self.pend.dz = sext(v & mask(64 - self.cfg.z_sh), 64 - self.cfg.z_sh),
             Target::Count => self.pend.count = v as u32,
         }
     }
@@ -799,8 +1079,17 @@ impl<'a> Driver<'a> {
         self.next
     }
     /// Clock the chip until it drains or `clocks` clocks have passed; true when drained.
+    ///
+    /// With a probe every clock is a [`Chip::step_probed`]. Without one ([`NoProbe`]) the
+    /// same clocks are simulated in stretches: while a span is in the array, the array and
+    /// the front end do not interact until the span's last clock, so each is run for the
+    /// stretch on its own. The results (frame buffer, counters, status, every register) are
+    /// the same as clock-by-clock stepping; `tests/fast_path.rs` checks it.
     #[inline]
     pub fn run<P: Probe>(&mut self, chip: &mut Chip, probe: &mut P, clocks: u64) -> bool {
+        if !P::ENABLED {
+            return self.run_fast(chip, clocks);
+        }
         let mut left = clocks;
         // While words remain the chip cannot be done: no need to ask every clock.
         while left > 0 && self.next < self.words.len() {
@@ -822,6 +1111,86 @@ impl<'a> Driver<'a> {
         while left > 0 && !chip.done() {
             chip.step_probed(eos, probe);
             left -= 1;
+        }
+        chip.done()
+    }
+}
+
+impl Driver<'_> {
+    #[inline(always)]
+    fn bus(&self) -> BusIn {
+        match self.words.get(self.next) {
+            Some(&data) => BusIn {
+                valid: true,
+                data,
+                eos: false,
+            },
+            None => BusIn {
+                valid: false,
+                data: 0,
+                eos: true,
+            },
+        }
+    }
+
+    /// `n` clocks of a front end whose decoder is blocked for all of them (see
+    /// [`Chip::front_blocked`]): the FIFO takes a word a clock while it has room; then the
+    /// next word waits on the bus, or, once every word is taken, end-of-stream is asserted.
+    fn fill_blocked(&mut self, chip: &mut Chip, n: u64) {
+        let avail = (self.words.len() - self.next) as u64;
+        let room = (chip.fifo.len() - chip.fifo_len) as u64;
+        let pushes = room.min(avail).min(n);
+        for _ in 0..pushes {
+            let mut tail = chip.fifo_head + chip.fifo_len;
+            if tail >= chip.fifo.len() {
+                tail -= chip.fifo.len();
+            }
+            chip.fifo[tail] = self.words[self.next] & chip.bus_mask;
+            chip.fifo_len += 1;
+            self.next += 1;
+        }
+        chip.counters.words += pushes;
+        if avail > pushes {
+            // A word not taken stays on the bus: it waits every remaining clock.
+            chip.counters.bus_wait_clocks += n - pushes;
+        } else if avail < n {
+            // All words taken before the stretch ends: end-of-stream from then on.
+            chip.eos_seen = true;
+        }
+        chip.counters.clocks += n;
+    }
+
+    fn run_fast(&mut self, chip: &mut Chip, clocks: u64) -> bool {
+        let mut left = clocks;
+        while left > 0 {
+            if self.next >= self.words.len() && chip.done() {
+                return true;
+            }
+            // Keep the last clock a plain step, so the combinational snapshot is current.
+            let k = chip.stretch().min(left - 1);
+            if k >= 2 {
+                chip.array_stretch(k);
+                let mut i = 0;
+                while i < k {
+                    if chip.front_blocked() {
+                        self.fill_blocked(chip, k - i);
+                        break;
+                    }
+                    let bus = self.bus();
+                    let pend_ready0 = chip.pend_ready;
+                    let (_, _, accepted) = chip.front(bus, pend_ready0, false);
+                    chip.counters.clocks += 1;
+                    self.next += usize::from(accepted);
+                    i += 1;
+                }
+                left -= k;
+            } else {
+                let bus = self.bus();
+                if chip.step(bus) {
+                    self.next += 1;
+                }
+                left -= 1;
+            }
         }
         chip.done()
     }

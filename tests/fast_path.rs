@@ -1,0 +1,79 @@
+//! The untraced fast path (`Driver::run` with `NoProbe`, which simulates the array and the
+//! front end in stretches) gives exactly the results of clock-by-clock stepping: the frame
+//! buffer, the z-buffer, every counter, the status and the whole snapshot, at the end of a
+//! run and at any clock in the middle of one.
+
+use proptest::prelude::*;
+use shadelsi_hw::{Chip, Driver, NoProbe, Probe};
+use shadelsi_setup::{setup, Method, SetupOptions};
+use shadelsi_spec::Spec;
+
+/// An enabled probe that ignores what it sees: forces clock-by-clock stepping.
+struct Stepwise;
+impl Probe for Stepwise {
+    fn clock(&mut self, _: u64, _: &[u64]) {}
+}
+
+fn both(spec: &Spec, words: &[u64], w: u32, h: u32, clocks: u64) -> (Chip, Chip) {
+    let mut a = Chip::new(spec, w, h);
+    let mut b = Chip::new(spec, w, h);
+    Driver::new(words).run(&mut a, &mut NoProbe, clocks);
+    Driver::new(words).run(&mut b, &mut Stepwise, clocks);
+    (a, b)
+}
+
+fn assert_same(a: &Chip, b: &Chip, what: &str) {
+    assert_eq!(a.counters(), b.counters(), "{what}: counters");
+    assert_eq!(a.status(), b.status(), "{what}: status");
+    assert_eq!(a.snapshot(), b.snapshot(), "{what}: snapshot");
+    assert!(a.frame_buffer() == b.frame_buffer(), "{what}: frame buffer");
+    assert!(a.z_buffer() == b.z_buffer(), "{what}: z-buffer");
+}
+
+#[test]
+fn every_builtin_scene_and_method() {
+    let spec = Spec::builtin();
+    for (name, _) in shadelsi_scene::builtin_list() {
+        let scene = shadelsi_scene::builtin(name).unwrap();
+        for m in Method::ALL {
+            let s = setup(&spec, &scene, m, SetupOptions::default()).unwrap();
+            let (a, b) = both(&spec, &s.words, scene.width, scene.height, u64::MAX);
+            assert_same(&a, &b, &format!("{name} {m}"));
+            assert!(a.done());
+            // Stopping in the middle of the run, too.
+            let half = a.counters().clocks / 2 + 7;
+            let (a, b) = both(&spec, &s.words, scene.width, scene.height, half);
+            assert_same(&a, &b, &format!("{name} {m} at clock {half}"));
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// Real command streams with random corruption (garbage words, truncation, spans off
+    /// the frame, a too-small frame memory) and random stopping points.
+    #[test]
+    fn corrupted_streams(
+        method in 0usize..5,
+        edits in proptest::collection::vec((any::<usize>(), any::<u32>()), 0..6),
+        cut in any::<usize>(),
+        mem_shrink in 0u32..3,
+        stop in any::<u64>(),
+    ) {
+        let spec = Spec::builtin();
+        let scene = shadelsi_scene::builtin("triangle").unwrap();
+        let s = setup(&spec, &scene, Method::ALL[method], SetupOptions::default()).unwrap();
+        let mut words = s.words.clone();
+        for (at, w) in edits {
+            let i = at % words.len();
+            words[i] = u64::from(w);
+        }
+        words.truncate(words.len() - cut % 8);
+        let (w, h) = (scene.width - mem_shrink * 9, scene.height - mem_shrink * 7);
+        let (a, b) = both(&spec, &words, w, h, 1 << 16);
+        assert_same(&a, &b, "corrupted stream");
+        let stop = stop % (a.counters().clocks + 1);
+        let (a, b) = both(&spec, &words, w, h, stop);
+        assert_same(&a, &b, "corrupted stream, stopped early");
+    }
+}
