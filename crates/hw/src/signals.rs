@@ -132,23 +132,23 @@ pub(crate) fn capture_state(chip: &Chip, out: &mut [u64]) {
     out[S::DecLeft as usize] = left as u64;
     out[S::DecPendReady as usize] = chip.pend_ready as u64;
     out[S::DecErrors as usize] = chip.status.errors as u64;
-    out[S::ArrayActive as usize] = chip.active as u64;
-    out[S::ArrayMode as usize] = chip.act.mode as u64;
-    out[S::ArrayPhase as usize] = chip.phase as u64;
+    out[S::ArrayActive as usize] = chip.p.active as u64;
+    out[S::ArrayMode as usize] = chip.p.act.mode as u64;
+    out[S::ArrayPhase as usize] = chip.p.phase as u64;
     for i in 0..NREGS {
-        out[S::ArrayReg0 as usize + i] = m(chip.act.regs[i], 64 - chip.reg_sh[i]);
+        out[S::ArrayReg0 as usize + i] = m(chip.p.act.regs[i], 64 - chip.cfg.reg_sh[i]);
     }
-    let zw = 64 - chip.z_sh;
-    out[S::SpanX as usize] = chip.act.x as u64;
-    out[S::SpanY as usize] = chip.act.y as u64;
-    out[S::SpanCount as usize] = chip.act.count as u64;
-    out[S::SpanZ as usize] = m(chip.act.z, zw);
-    out[S::SpanDz as usize] = m(chip.act.dz, zw);
-    let s2 = &chip.s2;
+    let zw = 64 - chip.cfg.z_sh;
+    out[S::SpanX as usize] = chip.p.act.x as u64;
+    out[S::SpanY as usize] = chip.p.act.y as u64;
+    out[S::SpanCount as usize] = chip.p.act.count as u64;
+    out[S::SpanZ as usize] = m(chip.p.act.z, zw);
+    out[S::SpanDz as usize] = m(chip.p.act.dz, zw);
+    let s2 = &chip.p.s2;
     out[S::OutValid as usize] = s2.valid as u64;
     out[S::OutX as usize] = s2.x as u64;
     out[S::OutY as usize] = s2.y as u64;
-    let s3 = &chip.s3;
+    let s3 = &chip.p.s3;
     out[S::WrValid as usize] = s3.valid as u64;
     out[S::WrX as usize] = s3.x as u64;
     out[S::WrY as usize] = s3.y as u64;
