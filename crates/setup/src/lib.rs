@@ -16,12 +16,11 @@ pub use methods::{
 };
 pub use poly::Poly2;
 
-use bitvec::prelude::*;
 use rayon::prelude::*;
 use serde::Serialize;
 use shadelsi_raster::{Coverage, Span};
 use shadelsi_scene::{Material, ScreenScene};
-use shadelsi_spec::{Mode, RegId, Spec};
+use shadelsi_spec::{Load, Mode, RegId, Spec};
 
 /// How the host chooses the chip mode for a triangle: the mode whose `methods` lists the
 /// method, preferring one without the power table when the material has no specular term.
@@ -60,7 +59,73 @@ pub fn ambient_value(spec: &Spec, m: &Material) -> u32 {
     q.clamp(0.0, f.mask() as f64) as u32
 }
 
-/// Packs command words with the hw-spec's bit layout.
+/// The command-word bit layout, packed with bitvec: the reference definition of the layout.
+/// [`Encoder`] packs with plain shifts and masks (the setup's hot path); the two agree for
+/// every valid field (`tests/encoder.rs` checks it, against a third plain packer too).
+pub mod bitpack {
+    use bitvec::prelude::*;
+
+    /// A header word of a `bus`-bit bus: `fields` (value, width) packed from bit 0 upward,
+    /// each value cut to its width, and `op` in the top `op_bits` bits.
+    pub fn header(bus: u32, op_bits: u32, op: u32, fields: &[(u64, u32)]) -> u64 {
+        let mut w = BitArray::<[u64; 1], Lsb0>::ZERO;
+        let mut pos = 0usize;
+        for &(v, width) in fields {
+            let width = width as usize;
+            if width > 0 {
+                w[pos..pos + width].store_le(v & shadelsi_spec::mask(width as u32));
+            }
+            pos += width;
+        }
+        let bus = bus as usize;
+        w[bus - op_bits as usize..bus].store_le(op);
+        w[..bus].load_le::<u64>()
+    }
+
+    /// The low `width` bits of `raw` as ceil(width / bus) words of a `bus`-bit bus, low word
+    /// first.
+    pub fn value(bus: u32, raw: i64, width: u32, out: &mut Vec<u64>) {
+        let v = raw as u64;
+        let bits = &v.view_bits::<Lsb0>()[..width as usize];
+        for chunk in bits.chunks(bus as usize) {
+            out.push(chunk.load_le::<u64>());
+        }
+    }
+}
+
+/// [`bitpack::header`] with shifts and masks.
+#[inline]
+fn pack_header(bus: u32, op_bits: u32, op: u32, fields: &[(u64, u32)]) -> u64 {
+    assert!(bus <= 64 && op_bits <= bus, "bus layout out of range");
+    let mut w = 0u64;
+    let mut pos = 0u32;
+    for &(v, width) in fields {
+        if width > 0 {
+            assert!(pos + width <= 64, "header fields exceed 64 bits");
+            w |= (v & shadelsi_spec::mask(width)) << pos;
+        }
+        pos += width;
+    }
+    let sh = bus - op_bits;
+    let om = shadelsi_spec::mask(op_bits);
+    w = (w & !(om << sh)) | ((u64::from(op) & om) << sh);
+    w & shadelsi_spec::mask(bus)
+}
+
+/// [`bitpack::value`] with shifts and masks.
+#[inline]
+fn pack_value(bus: u32, raw: i64, width: u32, out: &mut Vec<u64>) {
+    assert!(width <= 64 && bus > 0, "value layout out of range");
+    let v = raw as u64;
+    let mut c = 0;
+    while c < width {
+        let n = bus.min(width - c);
+        out.push((v >> c) & shadelsi_spec::mask(n));
+        c += bus;
+    }
+}
+
+/// Packs command words with the hw-spec's bit layout (defined by [`bitpack`]).
 #[derive(Debug, Clone)]
 pub struct Encoder {
     bus: u32,
@@ -80,26 +145,12 @@ impl Encoder {
     }
     /// A header word: `fields` (value, width) packed from bit 0 upward, opcode in the top bits.
     pub fn header(&mut self, op: u32, fields: &[(u64, u32)]) {
-        let mut w = BitArray::<[u64; 1], Lsb0>::ZERO;
-        let mut pos = 0usize;
-        for &(v, width) in fields {
-            let width = width as usize;
-            if width > 0 {
-                w[pos..pos + width].store_le(v & shadelsi_spec::mask(width as u32));
-            }
-            pos += width;
-        }
-        let bus = self.bus as usize;
-        w[bus - self.op_bits as usize..bus].store_le(op);
-        self.words.push(w[..bus].load_le::<u64>());
+        let w = pack_header(self.bus, self.op_bits, op, fields);
+        self.words.push(w);
     }
     /// A register value of `width` bits, as ceil(width / bus) words, low word first.
     pub fn value(&mut self, raw: i64, width: u32) {
-        let v = raw as u64;
-        let bits = &v.view_bits::<Lsb0>()[..width as usize];
-        for chunk in bits.chunks(self.bus as usize) {
-            self.words.push(chunk.load_le::<u64>());
-        }
+        pack_value(self.bus, raw, width, &mut self.words);
     }
     /// Header of a two-coordinate command (SPAN: x, y; FRAME: width, height).
     pub fn header_xy(&mut self, op: u32, x: u32, y: u32) {
@@ -118,8 +169,11 @@ impl Encoder {
     pub fn into_words(self) -> Vec<u64> {
         self.words
     }
-    fn extend(&mut self, other: &[u64]) {
-        self.words.extend_from_slice(other);
+    fn reserve(&mut self, n: usize) {
+        self.words.reserve(n);
+    }
+    fn truncate(&mut self, n: usize) {
+        self.words.truncate(n);
     }
 }
 
@@ -261,6 +315,17 @@ pub fn triangle_channels(
     mi: usize,
     t: usize,
 ) -> Option<Channels> {
+    triangle_channels_with(scene, grads, method, mi, t, true)
+}
+
+fn triangle_channels_with(
+    scene: &ScreenScene,
+    grads: &[Vec<Option<Gradient>>],
+    method: Method,
+    mi: usize,
+    t: usize,
+    points: bool,
+) -> Option<Channels> {
     let mesh = &scene.meshes[mi];
     let idx = mesh.triangles[t];
     let p = idx.map(|i| mesh.positions[i as usize]);
@@ -278,24 +343,90 @@ pub fn triangle_channels(
             .and_then(|v| v.get(i as usize))
             .and_then(|o| o.as_ref())
     });
-    channels(&input, method, g)
+    methods::channels_with(&input, method, g, points)
 }
 
+/// A register load with its scale factor precomputed: [`Load::quantize`] without the
+/// per-call `powi` and the 128-bit conversion where 64 bits hold the value (same result).
+#[derive(Debug, Clone, Copy)]
+struct RegLoad {
+    reg: RegId,
+    ld: Load,
+    scale: f64,
+}
+
+impl RegLoad {
+    fn new(reg: RegId, ld: Load) -> RegLoad {
+        RegLoad {
+            reg,
+            ld,
+            scale: (2f64).powi(ld.carried.frac as i32),
+        }
+    }
+    /// Exactly `self.ld.quantize(v)`.
+    #[inline]
+    fn quantize(&self, v: f64) -> i64 {
+        let x = v * self.scale;
+        // |x| < 2^63: round half away from zero in integers (x - trunc(x) is exact, and x is
+        // already an integer from 2^52 up), and wrapping the low bits of the i64 is what
+        // `Fixed::wrap` does with the i128. Otherwise (huge, or not finite) the general path.
+        if x.abs() < 9_223_372_036_854_775_808.0 {
+            let t = x as i64;
+            let frac = x - t as f64;
+            let k = t + i64::from(frac >= 0.5) - i64::from(frac <= -0.5);
+            let f = self.ld.carried;
+            let u = (k as u64) & f.mask();
+            if f.signed {
+                shadelsi_spec::sext(u, f.width)
+            } else {
+                u as i64
+            }
+        } else {
+            self.ld.quantize(v)
+        }
+    }
+    fn width(&self) -> u32 {
+        self.ld.carried.width
+    }
+}
+
+/// What the setup of one triangle needs from the spec for its mode.
+struct ModePlan<'a> {
+    mode: &'a Mode,
+    table: bool,
+    tri: Vec<RegLoad>,
+    span: Vec<RegLoad>,
+    /// Words of one SPAN command (header, count, z, span registers).
+    span_words: usize,
+}
+
+/// One triangle's result: its words are `words[start..end]` of its chunk's buffer (TRI then
+/// SPANs; empty when it was skipped or has no spans).
 struct TriOut {
-    rec: Option<TriangleSetup>,
+    rec: Option<Box<TriangleSetup>>,
+    err: Option<String>,
     mode: u32,
     material: usize,
-    tri_words: Vec<u64>,
-    span_words: Vec<u64>,
+    table: bool,
+    end: usize,
     spans: usize,
     pixels: u64,
     reseeded: usize,
+}
+
+/// The results of a run of consecutive triangles (in `order`), with one word buffer.
+struct ChunkOut {
+    words: Vec<u64>,
+    tris: Vec<TriOut>,
 }
 
 fn hex(words: &[u64], bus: u32) -> Vec<String> {
     let digits = bus.div_ceil(4) as usize;
     words.iter().map(|w| format!("{w:0digits$x}")).collect()
 }
+
+/// Triangles per parallel work item.
+const CHUNK: usize = 256;
 
 /// Set up a whole frame.
 pub fn setup(
@@ -321,6 +452,33 @@ pub fn setup(
     if scene.materials.is_empty() && scene.triangle_count() > 0 {
         return Err(SetupError::NoMode(method));
     }
+    let bus = spec.bus.width;
+    let plans: Vec<ModePlan> = mat_modes
+        .iter()
+        .map(|&mode| {
+            let words = |regs: &[RegId]| -> Vec<RegLoad> {
+                regs.iter()
+                    .map(|r| RegLoad::new(*r, spec.load_of(*r)))
+                    .collect()
+            };
+            let span = words(&mode.span_regs);
+            let span_words = 2
+                + spec.words_for(spec.load_z().carried.width) as usize
+                + span
+                    .iter()
+                    .map(|r| spec.words_for(r.width()) as usize)
+                    .sum::<usize>();
+            ModePlan {
+                mode,
+                table: modes
+                    .iter()
+                    .any(|m| m.code == mode.code && m.specular_table),
+                tri: words(&mode.tri_regs),
+                span,
+                span_words,
+            }
+        })
+        .collect();
     let grads = prepare(scene, method);
     let ops = &spec.opcodes;
     // Triangles in material order (stable), so each power table loads once.
@@ -332,37 +490,66 @@ pub fn setup(
             order.push((mi, t));
         }
     }
-    let per_tri = |&(mi, t): &(usize, usize)| -> Result<TriOut, String> {
+    let lz = RegLoad::new(RegId { chan: 0, idx: 0 }, spec.load_z());
+    let ldz = RegLoad::new(RegId { chan: 0, idx: 0 }, spec.load_dz());
+    let max_span = spec.frame.max_span;
+    let count_bits = spec.frame.count_bits;
+    let keep = !opts.skip_triangles;
+    // About how many words a triangle takes (one span per row it spans; longer spans than
+    // max_span take more): the chunk buffers' first size.
+    let words_hint = |mi: usize, t: usize| -> usize {
         let mesh = &scene.meshes[mi];
-        let mode = mat_modes[mesh.material];
+        let ys = mesh.triangles[t].map(|i| mesh.positions[i as usize][1]);
+        let rows = (ys[0].max(ys[1]).max(ys[2]) - ys[0].min(ys[1]).min(ys[2]))
+            .clamp(0.0, f64::from(scene.height)) as usize
+            + 2;
+        8 + rows * plans[mesh.material].span_words
+    };
+    let per_tri = |enc: &mut Encoder, mi: usize, t: usize| -> TriOut {
+        let mesh = &scene.meshes[mi];
+        let plan = &plans[mesh.material];
+        let mode = plan.mode;
         let idx = mesh.triangles[t];
+        let start = enc.len();
+        let skipped = |err: String| TriOut {
+            rec: None,
+            err: Some(err),
+            mode: mode.code,
+            material: mesh.material,
+            table: plan.table,
+            end: start,
+            spans: 0,
+            pixels: 0,
+            reseeded: 0,
+        };
         let p = idx.map(|i| mesh.positions[i as usize]);
-        let cov = Coverage::new(p.map(|v| [v[0], v[1]]))
-            .map_err(|e| format!("mesh {mi} triangle {t}: skipped, {e}"))?;
-        let ch = triangle_channels(scene, &grads, method, mi, t).ok_or_else(|| {
-            format!("mesh {mi} triangle {t}: skipped, degenerate normals or position")
-        })?;
+        let cov = match Coverage::new(p.map(|v| [v[0], v[1]])) {
+            Ok(c) => c,
+            Err(e) => return skipped(format!("mesh {mi} triangle {t}: skipped, {e}")),
+        };
+        let Some(ch) = triangle_channels_with(scene, &grads, method, mi, t, keep) else {
+            return skipped(format!(
+                "mesh {mi} triangle {t}: skipped, degenerate normals or position"
+            ));
+        };
         let chan_poly = |c: u8| if c == 0 { Some(&ch.d) } else { ch.s.as_ref() };
-        let mut enc = Encoder::new(spec);
         // TRI: dz then the mode's triangle registers (constant over the triangle).
-        let ldz = spec.load_dz();
         let dzq = ldz.quantize(ch.z.c[1][0]);
-        let dz = ldz.to_register(dzq);
         enc.header(ops.tri, &[]);
-        enc.value(dzq, ldz.carried.width);
+        enc.value(dzq, ldz.width());
         let mut tri_values = Vec::new();
-        for r in &mode.tri_regs {
-            let ld = spec.load_of(*r);
-            let v = chan_poly(r.chan).map_or(0.0, |p| methods_leading(p, r.idx));
-            let q = ld.quantize(v);
-            enc.value(q, ld.carried.width);
-            tri_values.push(RegValue {
-                reg: r.name(),
-                value: ld.to_register(q),
-            });
+        for r in &plan.tri {
+            let v = chan_poly(r.reg.chan).map_or(0.0, |p| methods_leading(p, r.reg.idx));
+            let q = r.quantize(v);
+            enc.value(q, r.width());
+            if keep {
+                tri_values.push(RegValue {
+                    reg: r.reg.name(),
+                    value: r.ld.to_register(q),
+                });
+            }
         }
-        let tri_words = enc.into_words();
-        let mut enc = Encoder::new(spec);
+        let tri_end = enc.len();
         let mut spans_out = Vec::new();
         let mut nspans = 0;
         let mut pixels = 0u64;
@@ -370,33 +557,31 @@ pub fn setup(
         cov.for_each_span(scene.width, scene.height, |s: Span| {
             let mut x = s.x0;
             let mut first = true;
+            let yc = f64::from(s.y) + 0.5;
             while x <= s.x1 {
-                let last = (x + spec.frame.max_span - 1).min(s.x1);
+                let last = (x + max_span - 1).min(s.x1);
                 if !first {
                     reseeded += 1;
                 }
                 first = false;
-                let start = enc.len();
+                let span_start = enc.len();
+                let xc = f64::from(x) + 0.5;
                 enc.header_xy(ops.span, x, s.y);
-                enc.header(0, &[(u64::from(last - x + 1), spec.frame.count_bits)]);
-                let lz = spec.load_z();
-                let zq = lz.quantize(ch.z.eval(f64::from(x) + 0.5, f64::from(s.y) + 0.5));
-                enc.value(zq, lz.carried.width);
+                enc.header(0, &[(u64::from(last - x + 1), count_bits)]);
+                let zq = lz.quantize(ch.z.eval(xc, yc));
+                enc.value(zq, lz.width());
                 let mut vals = Vec::new();
                 let mut cache: [Option<[f64; 4]>; 2] = [None, None];
-                for r in &mode.span_regs {
-                    let ld = spec.load_of(*r);
-                    let d = *cache[r.chan as usize].get_or_insert_with(|| {
-                        chan_poly(r.chan).map_or([0.0; 4], |p| {
-                            p.span_differences(f64::from(s.y) + 0.5, f64::from(x) + 0.5)
-                        })
+                for r in &plan.span {
+                    let d = *cache[r.reg.chan as usize].get_or_insert_with(|| {
+                        chan_poly(r.reg.chan).map_or([0.0; 4], |p| p.span_differences(yc, xc))
                     });
-                    let q = ld.quantize(d[r.idx as usize]);
-                    enc.value(q, ld.carried.width);
+                    let q = r.quantize(d[r.reg.idx as usize]);
+                    enc.value(q, r.width());
                     if opts.detail {
                         vals.push(RegValue {
-                            reg: r.name(),
-                            value: ld.to_register(q),
+                            reg: r.reg.name(),
+                            value: r.ld.to_register(q),
                         });
                     }
                 }
@@ -405,9 +590,9 @@ pub fn setup(
                         y: s.y,
                         x_first: x,
                         x_last: last,
-                        z: lz.to_register(zq),
+                        z: lz.ld.to_register(zq),
                         values: vals,
-                        words: hex(&enc.words()[start..], spec.bus.width),
+                        words: hex(&enc.words()[span_start..], bus),
                     });
                 }
                 nspans += 1;
@@ -415,101 +600,169 @@ pub fn setup(
                 x = last + 1;
             }
         });
-        let rec = (!opts.skip_triangles).then(|| TriangleSetup {
-            mesh: mi,
-            triangle: t,
-            vertices: idx,
-            mode: mode.name.clone(),
-            material: mesh.material,
-            tri_values,
-            tri_words: hex(&tri_words, spec.bus.width),
-            dz,
-            channels: ch,
-            spans: spans_out,
+        let rec = keep.then(|| {
+            Box::new(TriangleSetup {
+                mesh: mi,
+                triangle: t,
+                vertices: idx,
+                mode: mode.name.clone(),
+                material: mesh.material,
+                tri_values,
+                tri_words: hex(&enc.words()[start..tri_end], bus),
+                dz: ldz.ld.to_register(dzq),
+                channels: ch,
+                spans: spans_out,
+            })
         });
-        Ok(TriOut {
+        if nspans == 0 {
+            // Entirely outside the image: nothing to send.
+            enc.truncate(start);
+        }
+        TriOut {
             rec,
+            err: None,
             mode: mode.code,
             material: mesh.material,
-            tri_words,
-            span_words: enc.into_words(),
+            table: plan.table,
+            end: enc.len(),
             spans: nspans,
             pixels,
             reseeded,
-        })
+        }
     };
-    let results: Vec<Result<TriOut, String>> = order.par_iter().map(per_tri).collect();
+    let results: Vec<ChunkOut> = order
+        .par_chunks(CHUNK)
+        .map(|chunk| {
+            let mut enc = Encoder::new(spec);
+            enc.reserve(chunk.iter().map(|&(mi, t)| words_hint(mi, t)).sum());
+            let tris = chunk
+                .iter()
+                .map(|&(mi, t)| per_tri(&mut enc, mi, t))
+                .collect();
+            ChunkOut {
+                words: enc.into_words(),
+                tris,
+            }
+        })
+        .collect();
 
-    let mut enc = Encoder::new(spec);
-    enc.header_xy(ops.frame, scene.width, scene.height);
-    let mut stats = SetupStats::default();
-    let mut warnings = scene.warnings.clone();
-    let mut triangles = Vec::new();
+    // Assembly: walk the triangles in order, deciding the state commands (AMBIENT, TABLE,
+    // MODE) that go between them, then copy every chunk's words with those inserted into the
+    // one command stream (in parallel: the stream is large).
     let tables: Vec<Vec<u32>> = scene
         .materials
         .iter()
         .map(|m| power_table(spec, m))
         .collect();
+    let mut stats = SetupStats::default();
+    let mut warnings = scene.warnings.clone();
+    let mut triangles = Vec::new();
     let ambient: Vec<u32> = scene
         .materials
         .iter()
         .map(|m| ambient_value(spec, m))
         .collect();
     let mut cur_mat: Option<usize> = None;
-    let mut cur_table: Option<&Vec<u32>> = None;
+    // The material whose table is loaded (tables are compared by content, as two materials
+    // may share one).
+    let mut cur_table: Option<usize> = None;
     let mut cur_mode: Option<u32> = None;
     let tw = spec.output.table_fixed().width;
     let ib = spec.output.table_index_bits();
-    for r in results {
-        let r = match r {
-            Ok(r) => r,
-            Err(w) => {
+    // State commands, all in one buffer; per chunk, (position in the chunk's words, end of
+    // its run in `hdr`).
+    let mut hdr = Encoder::new(spec);
+    hdr.header_xy(ops.frame, scene.width, scene.height);
+    let frame_words = hdr.len();
+    let mut chunk_words = Vec::with_capacity(results.len());
+    let mut inserts: Vec<Vec<(usize, usize)>> = Vec::with_capacity(results.len());
+    for chunk in results {
+        let mut ins = Vec::new();
+        let mut start = 0;
+        for r in chunk.tris {
+            let pos = start;
+            start = r.end;
+            if let Some(w) = r.err {
                 stats.degenerate += 1;
                 warnings.push(w);
                 continue;
             }
-        };
-        if r.spans == 0 {
-            // Entirely outside the image: nothing to send.
-            if let Some(rec) = r.rec {
-                triangles.push(rec);
+            if r.spans == 0 {
+                // Entirely outside the image: nothing to send.
+                if let Some(rec) = r.rec {
+                    triangles.push(*rec);
+                }
+                stats.triangles += 1;
+                continue;
+            }
+            let before = hdr.len();
+            if cur_mat != Some(r.material) {
+                hdr.header(
+                    ops.ambient,
+                    &[(
+                        u64::from(ambient[r.material]),
+                        spec.output.ambient_fixed().width,
+                    )],
+                );
+                cur_mat = Some(r.material);
+            }
+            let loaded =
+                cur_table.is_some_and(|c| c == r.material || tables[c] == tables[r.material]);
+            if r.table && !loaded {
+                for (i, e) in tables[r.material].iter().enumerate() {
+                    hdr.header(ops.table, &[(u64::from(*e), tw), (i as u64, ib)]);
+                }
+                cur_table = Some(r.material);
+                stats.table_loads += 1;
+            }
+            if cur_mode != Some(r.mode) {
+                hdr.header(ops.mode, &[(u64::from(r.mode), spec.bus.mode_bits)]);
+                cur_mode = Some(r.mode);
+            }
+            if hdr.len() > before {
+                ins.push((pos, hdr.len()));
             }
             stats.triangles += 1;
-            continue;
-        }
-        if cur_mat != Some(r.material) {
-            enc.header(
-                ops.ambient,
-                &[(
-                    u64::from(ambient[r.material]),
-                    spec.output.ambient_fixed().width,
-                )],
-            );
-            cur_mat = Some(r.material);
-        }
-        let needs_table = modes.iter().any(|m| m.code == r.mode && m.specular_table);
-        if needs_table && cur_table != Some(&tables[r.material]) {
-            for (i, e) in tables[r.material].iter().enumerate() {
-                enc.header(ops.table, &[(u64::from(*e), tw), (i as u64, ib)]);
+            stats.spans += r.spans;
+            stats.pixels += r.pixels;
+            stats.reseeded += r.reseeded;
+            if let Some(rec) = r.rec {
+                triangles.push(*rec);
             }
-            cur_table = Some(&tables[r.material]);
-            stats.table_loads += 1;
         }
-        if cur_mode != Some(r.mode) {
-            enc.header(ops.mode, &[(u64::from(r.mode), spec.bus.mode_bits)]);
-            cur_mode = Some(r.mode);
-        }
-        enc.extend(&r.tri_words);
-        enc.extend(&r.span_words);
-        stats.triangles += 1;
-        stats.spans += r.spans;
-        stats.pixels += r.pixels;
-        stats.reseeded += r.reseeded;
-        if let Some(rec) = r.rec {
-            triangles.push(rec);
-        }
+        chunk_words.push(chunk.words);
+        inserts.push(ins);
     }
-    let words = enc.into_words();
+    let hdr = hdr.into_words();
+    let total = hdr.len() + chunk_words.iter().map(|w| w.len()).sum::<usize>();
+    let mut words = vec![0u64; total];
+    let (head, mut rest) = words.split_at_mut(frame_words);
+    head.copy_from_slice(&hdr[..frame_words]);
+    let mut jobs = Vec::with_capacity(chunk_words.len());
+    let mut hpos = frame_words;
+    for (cw, ins) in chunk_words.iter().zip(&inserts) {
+        let hend = ins.last().map_or(hpos, |&(_, e)| e);
+        let (dest, r) = rest.split_at_mut(cw.len() + (hend - hpos));
+        rest = r;
+        jobs.push((dest, cw, ins, hpos));
+        hpos = hend;
+    }
+    debug_assert!(rest.is_empty() && hpos == hdr.len());
+    jobs.into_par_iter().for_each(|(dest, cw, ins, mut hpos)| {
+        let (mut src, mut out) = (0, 0);
+        for &(pos, hend) in ins {
+            let n = pos - src;
+            dest[out..out + n].copy_from_slice(&cw[src..pos]);
+            out += n;
+            let m = hend - hpos;
+            dest[out..out + m].copy_from_slice(&hdr[hpos..hend]);
+            out += m;
+            src = pos;
+            hpos = hend;
+        }
+        dest[out..].copy_from_slice(&cw[src..]);
+    });
+    drop(chunk_words);
     stats.words = words.len();
     Ok(Setup {
         scene: scene.name.clone(),
@@ -537,4 +790,50 @@ fn methods_leading(p: &Poly2, idx: u8) -> f64 {
 /// Register name helper for callers.
 pub fn reg_name(r: RegId) -> String {
     r.name()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn all_loads(spec: &Spec) -> Vec<Load> {
+        let mut v = vec![spec.load_z(), spec.load_dz()];
+        for chan in 0..2 {
+            for idx in 0..4 {
+                v.push(spec.load_of(RegId { chan, idx }));
+            }
+        }
+        v
+    }
+
+    /// A value to quantise, in units of the load LSB: halves and near-halves, huge values
+    /// (past 2^52 and 2^63), and plain reals.
+    fn units() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            (-1000i64..1000).prop_map(|k| k as f64 + 0.5),
+            (-1000i64..1000).prop_map(|k| k as f64 + 0.49999999999999994),
+            (-1000i64..1000).prop_map(|k| k as f64 - 0.5000000000000001),
+            -1e6f64..1e6,
+            -1e20f64..1e20,
+            prop::num::f64::ANY,
+            Just(9_223_372_036_854_775_808.0),
+            Just(-9_223_372_036_854_775_808.0),
+            Just(9_223_372_036_854_774_784.0),
+            Just(4_503_599_627_370_497.0),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 5000, ..ProptestConfig::default() })]
+
+        #[test]
+        fn fast_quantiser_equals_load_quantize(u in units(), which in 0usize..10) {
+            static LOADS: std::sync::OnceLock<Vec<Load>> = std::sync::OnceLock::new();
+            let ld = LOADS.get_or_init(|| all_loads(&Spec::builtin()))[which];
+            let r = RegLoad::new(RegId { chan: 0, idx: 0 }, ld);
+            let v = u * ld.carried.lsb();
+            prop_assert_eq!(r.quantize(v), ld.quantize(v), "value {} ({} LSB)", v, u);
+        }
+    }
 }

@@ -208,7 +208,9 @@ fn factorial(k: u32) -> f64 {
 }
 
 /// A scalar Bezier triangle with control values `vals` and exponents `ijk`, as a polynomial in
-/// screen space.
+/// screen space. This is the reference form of [`BezierBasis`]; setup uses the basis, which
+/// gives bit-identical results (see its documentation) and falls back to this function when a
+/// value is not finite.
 fn bezier_scalar(bary: &[Poly2; 3], vals: &[f64], ijk: &[[u32; 3]]) -> Poly2 {
     let o = bary[0].origin;
     let deg = ijk[0].iter().sum::<u32>();
@@ -227,6 +229,140 @@ fn bezier_scalar(bary: &[Poly2; 3], vals: &[f64], ijk: &[[u32; 3]]) -> Poly2 {
         out = out.add(&term.scale(m * v));
     }
     out
+}
+
+type Coef = [[f64; 4]; 4];
+
+/// `Poly2::mul` for factors of total degree at most `DA` and `DB` (the entries above are
+/// zero). For finite inputs it gives the same result bit for bit: each entry sums the same
+/// products in the same order (that of `Poly2::mul`'s outer loop over the first factor),
+/// except that it leaves out the products with a factor above its degree and keeps those
+/// with a zero first factor (which `Poly2::mul` skips). Both kinds of product are exact
+/// (signed) zeros, and adding one changes nothing: an accumulator starts at +0 and a sum in
+/// round-to-nearest is -0 only when both addends are, so no accumulator is ever -0. (By the
+/// same argument the sign of a zero coefficient in a factor never shows in a result, so a
+/// product with the constant 1 can be left out.)
+#[inline(always)]
+fn mul_deg<const DA: usize, const DB: usize>(a: &Coef, b: &Coef) -> Coef {
+    let mut r = [[0.0; 4]; 4];
+    for p in 0..4 {
+        for q in 0..4 - p {
+            let mut acc = 0.0;
+            for i in 0..=p {
+                for j in 0..=q {
+                    if i + j <= DA && (p - i) + (q - j) <= DB {
+                        acc += a[i][j] * b[p - i][q - j];
+                    }
+                }
+            }
+            r[p][q] = acc;
+        }
+    }
+    r
+}
+
+/// The Bernstein basis polynomials of a Bezier triangle over screen-space barycentrics, in
+/// the control-point order of [`Cubic`] (degree 3) or [`Quad`] (degree 2): the terms
+/// `l0^i l1^j l2^k` that [`bezier_scalar`] forms, computed once per triangle and shared by
+/// the channels. `combine` then reproduces `bezier_scalar` bit for bit (same products and
+/// sums in the same order, see [`mul_deg`]); `None` when a basis coefficient is not finite
+/// (the caller then uses `bezier_scalar` itself, so that even that case is unchanged).
+struct BezierBasis {
+    origin: [f64; 2],
+    deg: u32,
+    terms: [Coef; 10],
+    len: usize,
+}
+
+impl BezierBasis {
+    fn new(bary: &[Poly2; 3], deg: u32) -> Option<BezierBasis> {
+        let o = bary[0].origin;
+        // pw[t][e] = l_t^e (e = 1, 2, 3), formed as bezier_scalar forms them: l^2 = l * l,
+        // l^3 = l^2 * l (the leading product with the constant 1 left out).
+        let b = bary.map(|p| p.c);
+        let sq = b.map(|l| mul_deg::<1, 1>(&l, &l));
+        let cu = if deg == 3 {
+            [0, 1, 2].map(|t| mul_deg::<2, 1>(&sq[t], &b[t]))
+        } else {
+            [[[0.0; 4]; 4]; 3]
+        };
+        let mut terms = [[[0.0; 4]; 4]; 10];
+        // Each term is (pw0[i] * pw1[j]) * pw2[k]; the factors with exponent 0 (the constant
+        // 1) drop out, the others multiply in that order.
+        let len = match deg {
+            // CUBIC_IJK order.
+            3 => {
+                terms = [
+                    cu[0],                                                  // 300
+                    cu[1],                                                  // 030
+                    cu[2],                                                  // 003
+                    mul_deg::<2, 1>(&sq[0], &b[1]),                         // 210
+                    mul_deg::<1, 2>(&b[0], &sq[1]),                         // 120
+                    mul_deg::<2, 1>(&sq[1], &b[2]),                         // 021
+                    mul_deg::<1, 2>(&b[1], &sq[2]),                         // 012
+                    mul_deg::<1, 2>(&b[0], &sq[2]),                         // 102
+                    mul_deg::<2, 1>(&sq[0], &b[2]),                         // 201
+                    mul_deg::<2, 1>(&mul_deg::<1, 1>(&b[0], &b[1]), &b[2]), // 111
+                ];
+                10
+            }
+            // QUAD_IJK order.
+            2 => {
+                terms[0] = sq[0]; // 200
+                terms[1] = sq[1]; // 020
+                terms[2] = sq[2]; // 002
+                terms[3] = mul_deg::<1, 1>(&b[0], &b[1]); // 110
+                terms[4] = mul_deg::<1, 1>(&b[1], &b[2]); // 011
+                terms[5] = mul_deg::<1, 1>(&b[0], &b[2]); // 101
+                6
+            }
+            _ => return None,
+        };
+        let finite = terms[..len]
+            .iter()
+            .all(|t| t.iter().flatten().all(|v| v.is_finite()));
+        finite.then_some(BezierBasis {
+            origin: o,
+            deg,
+            terms,
+            len,
+        })
+    }
+
+    /// The scalar Bezier triangles with control values `dv` and `sv` (exponents `ijk`, which
+    /// must be the basis's own order): `bezier_scalar(bary, dv, ijk)` and the same of `sv`.
+    /// Like `bezier_scalar`, each entry adds term * (m v) over the terms in order.
+    fn combine(&self, dv: &[f64], sv: &[f64], ijk: &[[u32; 3]]) -> (Poly2, Poly2) {
+        debug_assert!(dv.len() == self.len && sv.len() == self.len);
+        let mut d = Poly2::zero(self.origin);
+        let mut s = Poly2::zero(self.origin);
+        for (t, e) in ijk[..self.len].iter().enumerate() {
+            let m = factorial(self.deg) / (factorial(e[0]) * factorial(e[1]) * factorial(e[2]));
+            let (kd, ks) = (m * dv[t], m * sv[t]);
+            let rows = d.c.iter_mut().zip(s.c.iter_mut()).zip(&self.terms[t]);
+            for (i, ((dr, sr), tr)) in rows.enumerate() {
+                for ((dv, sv), tv) in dr.iter_mut().zip(sr.iter_mut()).zip(tr).take(4 - i) {
+                    *dv += tv * kd;
+                    *sv += tv * ks;
+                }
+            }
+        }
+        (d, s)
+    }
+}
+
+/// The d and s channels of a Bezier triangle with control values `dv` (diffuse: N.L) and `sv`
+/// (N.H), before the diffuse scale: exactly `bezier_scalar` of each.
+fn bezier_pair(bary: &[Poly2; 3], dv: &[f64], sv: &[f64], ijk: &[[u32; 3]]) -> (Poly2, Poly2) {
+    let deg = ijk[0].iter().sum::<u32>();
+    if let Some(basis) = BezierBasis::new(bary, deg) {
+        let (d, s) = basis.combine(dv, sv, ijk);
+        let finite = |p: &Poly2| p.c.iter().flatten().all(|v| v.is_finite());
+        if finite(&d) && finite(&s) {
+            return (d, s);
+        }
+    }
+    (bezier_scalar(bary, dv, ijk), bezier_scalar(bary, sv, ijk))
 }
 
 /// Evaluate a cubic Bezier triangle of normals at barycentrics (u, v, w).
@@ -317,6 +453,17 @@ fn named(names: &[&str], pts: &[V3]) -> Vec<(String, V3)> {
 /// The channel polynomials of a triangle for a method. `grads` are the kai-smooth vertex
 /// gradients (ignored by the other methods). None for a zero-area or non-finite triangle.
 pub fn channels(t: &TriInput, method: Method, grads: [Option<&Gradient>; 3]) -> Option<Channels> {
+    channels_with(t, method, grads, true)
+}
+
+/// [`channels`], with the control points left out (`ControlPoints::None`) unless `points`:
+/// the polynomials are the same either way.
+pub(crate) fn channels_with(
+    t: &TriInput,
+    method: Method,
+    grads: [Option<&Gradient>; 3],
+    points: bool,
+) -> Option<Channels> {
     let bary = barycentrics(&t.p)?;
     let m = t.material;
     let kd = LSB_PER_UNIT * m.diffuse;
@@ -352,11 +499,13 @@ pub fn channels(t: &TriInput, method: Method, grads: [Option<&Gradient>; 3]) -> 
             let b = quad_points(&t.n);
             let dv = b.map(|p| dot(p, t.light));
             let sv = b.map(|p| dot(p, t.halfway));
-            (
-                ControlPoints::Quad(named(&QUAD_NAMES, &b)),
-                bezier_scalar(&bary, &dv, &QUAD_IJK).scale(kd),
-                Some(bezier_scalar(&bary, &sv, &QUAD_IJK)),
-            )
+            let (d, s) = bezier_pair(&bary, &dv, &sv, &QUAD_IJK);
+            let cp = if points {
+                ControlPoints::Quad(named(&QUAD_NAMES, &b))
+            } else {
+                ControlPoints::None
+            };
+            (cp, d.scale(kd), Some(s))
         }
         Method::KaiCubic | Method::KaiSmooth => {
             let b = if method == Method::KaiCubic {
@@ -366,11 +515,13 @@ pub fn channels(t: &TriInput, method: Method, grads: [Option<&Gradient>; 3]) -> 
             };
             let dv = b.map(|p| dot(p, t.light));
             let sv = b.map(|p| dot(p, t.halfway));
-            (
-                ControlPoints::Cubic(named(&CUBIC_NAMES, &b)),
-                bezier_scalar(&bary, &dv, &CUBIC_IJK).scale(kd),
-                Some(bezier_scalar(&bary, &sv, &CUBIC_IJK)),
-            )
+            let (d, s) = bezier_pair(&bary, &dv, &sv, &CUBIC_IJK);
+            let cp = if points {
+                ControlPoints::Cubic(named(&CUBIC_NAMES, &b))
+            } else {
+                ControlPoints::None
+            };
+            (cp, d.scale(kd), Some(s))
         }
     };
     if !d.c.iter().flatten().all(|v| v.is_finite()) {
@@ -445,4 +596,83 @@ pub fn vertex_gradients(
             Some(g)
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn bits(p: &Poly2) -> Vec<u64> {
+        p.c.iter().flatten().map(|v| v.to_bits()).collect()
+    }
+
+    /// A coordinate: often a whole or half pixel (axis-aligned edges give zero coefficients),
+    /// otherwise anywhere.
+    fn coord() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            (0i32..64).prop_map(|v| f64::from(v) * 0.5),
+            -100.0f64..2100.0,
+        ]
+    }
+
+    fn poly_of_degree(deg: usize) -> impl Strategy<Value = Poly2> {
+        prop::collection::vec(prop_oneof![Just(0.0), -2.0f64..2.0], 10).prop_map(move |v| {
+            let mut p = Poly2::zero([1.5, -2.0]);
+            let mut k = 0;
+            for i in 0..4 {
+                for j in 0..4 - i {
+                    if i + j <= deg {
+                        p.c[i][j] = v[k];
+                    }
+                    k += 1;
+                }
+            }
+            p
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
+
+        #[test]
+        fn bounded_products_equal_poly2_mul_bit_for_bit(a in poly_of_degree(2),
+                                                         b in poly_of_degree(1),
+                                                         c in poly_of_degree(1)) {
+            prop_assert_eq!(bits(&Poly2 { origin: a.origin, c: mul_deg::<2, 1>(&a.c, &b.c) }),
+                            bits(&a.mul(&b)));
+            prop_assert_eq!(bits(&Poly2 { origin: a.origin, c: mul_deg::<1, 1>(&c.c, &b.c) }),
+                            bits(&c.mul(&b)));
+            prop_assert_eq!(bits(&Poly2 { origin: a.origin, c: mul_deg::<1, 2>(&b.c, &a.c) }),
+                            bits(&b.mul(&a)));
+        }
+
+        #[test]
+        fn shared_basis_equals_bezier_scalar_bit_for_bit(
+            xy in prop::array::uniform6(coord()),
+            dv in prop::array::uniform10(prop_oneof![Just(0.0), -1.5f64..1.5]),
+            sv in prop::array::uniform10(-1.5f64..1.5),
+        ) {
+            let p = [[xy[0], xy[1], 0.0], [xy[2], xy[3], 0.0], [xy[4], xy[5], 0.0]];
+            let Some(bary) = barycentrics(&p) else { return Ok(()) };
+            let (d, s) = bezier_pair(&bary, &dv, &sv, &CUBIC_IJK);
+            prop_assert_eq!(bits(&d), bits(&bezier_scalar(&bary, &dv, &CUBIC_IJK)));
+            prop_assert_eq!(bits(&s), bits(&bezier_scalar(&bary, &sv, &CUBIC_IJK)));
+            let (d, s) = bezier_pair(&bary, &dv[..6], &sv[..6], &QUAD_IJK);
+            prop_assert_eq!(bits(&d), bits(&bezier_scalar(&bary, &dv[..6], &QUAD_IJK)));
+            prop_assert_eq!(bits(&s), bits(&bezier_scalar(&bary, &sv[..6], &QUAD_IJK)));
+        }
+    }
+
+    #[test]
+    fn non_finite_values_take_the_reference_path() {
+        let p = [[0.0, 0.0, 0.0], [10.0, 0.0, 0.0], [0.0, 10.0, 0.0]];
+        let bary = barycentrics(&p).expect("triangle");
+        let mut dv = [0.5; 10];
+        dv[3] = f64::INFINITY;
+        let sv = [0.25; 10];
+        let (d, s) = bezier_pair(&bary, &dv, &sv, &CUBIC_IJK);
+        assert_eq!(bits(&d), bits(&bezier_scalar(&bary, &dv, &CUBIC_IJK)));
+        assert_eq!(bits(&s), bits(&bezier_scalar(&bary, &sv, &CUBIC_IJK)));
+    }
 }
