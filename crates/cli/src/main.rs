@@ -4,10 +4,12 @@
 
 mod cmd_bench;
 mod cmd_compare;
+mod cmd_cosim;
 mod cmd_diff_trace;
 mod cmd_machband;
 mod cmd_reference;
 mod cmd_render;
+mod cmd_rtl;
 mod cmd_scenes;
 mod cmd_setup;
 mod cmd_sweep;
@@ -58,6 +60,10 @@ enum Cmd {
     Scenes(cmd_scenes::Args),
     /// Measure simulator and chip performance.
     Bench(cmd_bench::Args),
+    /// Write the synthesizable Verilog of the chip (from the hw-spec) and its co-simulation harnesses.
+    Rtl(cmd_rtl::Args),
+    /// Co-simulate the RTL (Verilator, Icarus) against the model clock by clock; --bench for speed.
+    Cosim(cmd_cosim::Args),
 }
 
 fn main() {
@@ -74,6 +80,8 @@ fn main() {
         Cmd::Machband(a) => cmd_machband::run(a),
         Cmd::Sweep(a) => cmd_sweep::run(a),
         Cmd::Bench(a) => cmd_bench::run(a),
+        Cmd::Rtl(a) => cmd_rtl::run(a),
+        Cmd::Cosim(a) => cmd_cosim::run(a),
     };
     if let Err(e) = r {
         eprintln!("error: {e:#}");

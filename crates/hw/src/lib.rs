@@ -825,8 +825,8 @@ impl Chip {
             self.dec = Dec::Idle;
             self.acc = 0;
         }
-        // Bus: the FIFO takes a word when it has room, counting the word the decoder pops in
-        // the same clock (read and write in one clock, as a dual-ported FIFO does).
+        // Bus: ready when the FIFO had room at the start of the clock (a word the decoder pops
+        // in the same clock does not make room until the next one).
         let ready = self.fifo_len + usize::from(pop) < self.fifo.len();
         let accepted = bus.valid && ready;
         if accepted {

@@ -1,0 +1,72 @@
+//! `shadelsi rtl`: write the synthesizable Verilog-2005 of the chip, generated from the
+//! hw-spec, with the co-simulation harnesses (a Verilator C++ main and an Icarus testbench).
+//! `--lint` runs `verilator --lint-only -Wall` on it, `--synth` runs yosys and prints the cell
+//! count. docs/rtl.md describes the design.
+
+use crate::common::load_spec;
+use anyhow::{anyhow, Result};
+use shadelsi_rtl::{generate, lint, spec_for_mode, synth, FileKind};
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Output directory (created if missing).
+    #[arg(long, default_value = "rtl")]
+    pub out: PathBuf,
+    /// Hardware specification file (default: the built-in hw-spec/shadelsi.json).
+    #[arg(long)]
+    pub spec: Option<PathBuf>,
+    /// Generate a chip with only this mode (e.g. `cubic2`), for the hardware cost per mode.
+    #[arg(long, value_name = "MODE")]
+    pub mode: Option<String>,
+    /// Lint the result with `verilator --lint-only -Wall` (fails on any warning).
+    #[arg(long)]
+    pub lint: bool,
+    /// Synthesize the result with yosys and print the cell count.
+    #[arg(long)]
+    pub synth: bool,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let mut spec = load_spec(a.spec.as_deref())?;
+    if let Some(m) = &a.mode {
+        spec = spec_for_mode(&spec, m).map_err(|e| anyhow!("--mode: {e}"))?;
+    }
+    let rtl = generate(&spec).map_err(|e| anyhow!("{e}"))?;
+    rtl.write(&a.out).map_err(|e| anyhow!("{e}"))?;
+    let list = |k: &[FileKind]| rtl.names(k).join(", ");
+    println!(
+        "wrote {} (spec {}{}): RTL {}; simulation {}; harnesses {}",
+        a.out.display(),
+        spec.name,
+        a.mode
+            .as_ref()
+            .map(|m| format!(", mode {m} only"))
+            .unwrap_or_default(),
+        list(&[FileKind::Synth]),
+        list(&[FileKind::Sim]),
+        list(&[FileKind::VerilatorMain, FileKind::IcarusTb]),
+    );
+    if a.lint {
+        for cmd in lint(&rtl, &a.out).map_err(|e| anyhow!("{e}"))? {
+            println!("lint clean: {cmd}");
+        }
+    }
+    if a.synth {
+        for macro_table in [true, false] {
+            let r = synth(&a.out, macro_table).map_err(|e| anyhow!("{e}"))?;
+            println!(
+                "yosys synth -flatten -top {}: {} cells ({} flip-flops){}",
+                shadelsi_rtl::TOP,
+                r.cells,
+                r.flops(),
+                if macro_table {
+                    ", power table as a RAM macro"
+                } else {
+                    ", power table as flip-flops"
+                }
+            );
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,367 @@
+//! Every number the generated Verilog uses, derived from a [`Spec`] exactly as the model
+//! (`shadelsi_hw::Chip::new`) derives its own. The generator holds no width of its own: each
+//! value here is computed from the spec and emitted as a `localparam`.
+
+use crate::RtlError;
+use shadelsi_hw::{err, words_left_bits, Chip, Signal, NREGS};
+use shadelsi_spec::{bits_for, Mode, RegId, Spec, REGS_PER_CHANNEL};
+
+/// Where a data word of a multi-word command goes (mirrors the model's `Target`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Target {
+    Count,
+    Z,
+    Dz,
+    Reg(usize),
+}
+
+impl Target {
+    /// A short lower-case name for Verilog identifiers.
+    pub fn ident(&self) -> String {
+        match self {
+            Target::Count => "count".into(),
+            Target::Z => "z".into(),
+            Target::Dz => "dz".into(),
+            Target::Reg(i) => reg_ident(*i),
+        }
+    }
+    /// The name in comments (as in the hw-spec).
+    pub fn label(&self) -> String {
+        match self {
+            Target::Count => "count".into(),
+            Target::Z => "z".into(),
+            Target::Dz => "dz".into(),
+            Target::Reg(i) => RegId::from_flat(*i).name(),
+        }
+    }
+}
+
+/// `d_f`, `s_d3`: the identifier of an array register.
+pub fn reg_ident(flat: usize) -> String {
+    RegId::from_flat(flat).name().replace('.', "_")
+}
+
+/// How a command value is loaded: bits carried, their left shift into the register, and the
+/// number of bus words.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LoadShape {
+    pub bits: u32,
+    pub shift: u32,
+    pub words: u32,
+}
+
+/// One data word of a command: target, index of the word within the value, last word or not.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Field {
+    pub target: Target,
+    pub word: u32,
+    pub last: bool,
+}
+
+/// All derived parameters of one spec.
+#[derive(Debug, Clone)]
+pub struct Params {
+    pub spec_name: String,
+    pub spec_version: u32,
+    pub bus_w: u32,
+    pub op_w: u32,
+    pub mode_w: u32,
+    pub fifo_depth: u32,
+    pub fifo_aw: u32,
+    pub level_w: u32,
+    pub tail_w: u32,
+    pub coord_w: u32,
+    pub count_w: u32,
+    pub max_span: u32,
+    /// Width of the frame-size registers and of the memory-size straps (`coord_w + 1`, so a
+    /// memory of `2^coord_w` pixels a side can be named).
+    pub frame_w: u32,
+    /// Frame-buffer address width (`y * width + x` with both below `2^frame_w`).
+    pub fb_aw: u32,
+    pub reg_w: [u32; NREGS],
+    pub zw: u32,
+    pub zbuf_w: u32,
+    pub z_shift: u32,
+    pub pix_w: u32,
+    pub ofrac: u32,
+    pub tab_idx_w: u32,
+    pub tab_len: u32,
+    pub tab_max: u32,
+    pub tab_e_w: u32,
+    pub amb_w: u32,
+    pub tap_w: u32,
+    pub fd_shift: u32,
+    pub fs_shift: u32,
+    pub table_shift: u32,
+    /// Width of the output-stage sum (the spec's sum width plus one bit for the rounding half).
+    pub sum_w: u32,
+    pub left_w: u32,
+    pub phase_w: u32,
+    pub err_w: u32,
+    /// Bit of each error flag in the status register: opcode, truncated, mode, span, addr.
+    pub err_bit: [u32; 5],
+    pub op_nop: u32,
+    pub op_frame: u32,
+    pub op_mode: u32,
+    pub op_ambient: u32,
+    pub op_table: u32,
+    pub op_tri: u32,
+    pub op_span: u32,
+    pub modes: Vec<Mode>,
+    pub loads: Vec<(Target, LoadShape)>,
+    pub span_sched: Vec<(u32, Vec<Field>)>,
+    pub tri_sched: Vec<(u32, Vec<Field>)>,
+    /// Bus words of the widest value minus one: the accumulator slots.
+    pub acc_slots: u32,
+    /// Widest adder operand per physical adder (0 for an adder no mode uses).
+    pub adder_w: Vec<u32>,
+    pub adders: usize,
+    pub signals: Vec<Signal>,
+}
+
+impl Params {
+    pub fn new(spec: &Spec) -> Result<Params, RtlError> {
+        let bad = |m: String| Err(RtlError::Unsupported(m));
+        let modes = spec.modes();
+        let bus_w = spec.bus.width;
+        let fifo_depth = spec.bus.fifo_depth;
+        if fifo_depth < 2 {
+            return bad(format!(
+                "bus.fifo_depth {fifo_depth}: the RTL FIFO needs at least 2 words"
+            ));
+        }
+        let fifo_aw = bits_for(u64::from(fifo_depth - 1));
+        let level_w = spec.fifo_level_bits();
+        let tail_w = fifo_aw.max(level_w) + 1;
+        let coord_w = spec.frame.coord_bits;
+        let mut reg_w = [0; NREGS];
+        for (i, w) in reg_w.iter_mut().enumerate() {
+            *w = spec.channel(RegId::from_flat(i).chan).width;
+        }
+        let o = &spec.output;
+        let tab_e_w = o.table_fixed().width;
+        let amb_w = o.ambient_fixed().width;
+        let tap_w = o.pixel_bits + 1 + o.frac;
+        let signals = Chip::new(spec, 1, 1).signals().to_vec();
+        let width_of = |name: &str| {
+            signals
+                .iter()
+                .find(|s| s.name == name)
+                .map(|s| s.width)
+                .ok_or_else(|| RtlError::Unsupported(format!("the model has no signal `{name}`")))
+        };
+        let phase_w = width_of("array.phase")?;
+        let max_phases = modes.iter().map(|m| m.phases.len()).max().unwrap_or(1) as u64;
+        if bits_for(max_phases - 1) > phase_w {
+            return bad(format!(
+                "a mode has {max_phases} phases; the model's array.phase signal has {phase_w} bits"
+            ));
+        }
+        let zw = spec.depth.width;
+        let zbuf_w = spec.depth.zbuf_bits;
+        if zbuf_w >= zw {
+            return bad("depth.zbuf_bits must be below depth.width".into());
+        }
+        let fd_shift = spec.channels.d.frac - o.frac;
+        let fs_shift = spec.channels.s.frac - o.table_addr_bits - 1;
+        if tap_w >= spec.channels.d.width {
+            return bad("the diffuse tap is as wide as channel d".into());
+        }
+        let tab_idx_w = o.table_index_bits();
+        if tab_idx_w > spec.channels.s.width {
+            return bad("the table index is wider than channel s".into());
+        }
+        let sum_w = o.sum_width() + 1;
+        let table_shift = o.frac - o.table_frac;
+        // Load shapes, per target.
+        let shape = |l: shadelsi_spec::Load| LoadShape {
+            bits: l.carried.width,
+            shift: l.shift,
+            words: spec.words_for(l.carried.width),
+        };
+        let mut loads = vec![
+            (
+                Target::Count,
+                LoadShape {
+                    bits: spec.frame.count_bits,
+                    shift: 0,
+                    words: 1,
+                },
+            ),
+            (Target::Z, shape(spec.load_z())),
+            (Target::Dz, shape(spec.load_dz())),
+        ];
+        for i in 0..NREGS {
+            loads.push((Target::Reg(i), shape(spec.load_of(RegId::from_flat(i)))));
+        }
+        let shape_of = |t: Target| loads.iter().find(|(x, _)| *x == t).unwrap().1;
+        let fields = |out: &mut Vec<Field>, t: Target| {
+            let n = shape_of(t).words;
+            for k in 0..n {
+                out.push(Field {
+                    target: t,
+                    word: k,
+                    last: k + 1 == n,
+                });
+            }
+        };
+        let mut span_sched = Vec::new();
+        let mut tri_sched = Vec::new();
+        for m in &modes {
+            let mut s = vec![Field {
+                target: Target::Count,
+                word: 0,
+                last: true,
+            }];
+            fields(&mut s, Target::Z);
+            for r in &m.span_regs {
+                fields(&mut s, Target::Reg(r.flat()));
+            }
+            if s.last().map(|f| f.target) == Some(Target::Count) {
+                return bad("a SPAN must end with a value after its count".into());
+            }
+            span_sched.push((m.code, s));
+            let mut t = Vec::new();
+            fields(&mut t, Target::Dz);
+            for r in &m.tri_regs {
+                fields(&mut t, Target::Reg(r.flat()));
+            }
+            tri_sched.push((m.code, t));
+        }
+        let left_w = words_left_bits(spec);
+        let longest = span_sched
+            .iter()
+            .chain(&tri_sched)
+            .map(|(_, s)| s.len() as u64)
+            .max()
+            .unwrap_or(0);
+        if bits_for(longest) > left_w {
+            return bad("a command is longer than the model's dec.left counter".into());
+        }
+        let acc_slots = loads.iter().map(|(_, l)| l.words).max().unwrap_or(1) - 1;
+        let adders = spec.timing.adders as usize;
+        let mut adder_w = vec![0u32; adders];
+        for m in &modes {
+            for p in &m.phases {
+                for (a, (d, s)) in p.iter().enumerate() {
+                    adder_w[a] = adder_w[a].max(reg_w[d.flat()]).max(reg_w[s.flat()]);
+                }
+            }
+        }
+        let flag_bit = |f: u32| f.trailing_zeros();
+        let p = Params {
+            spec_name: spec.name.clone(),
+            spec_version: spec.version,
+            bus_w,
+            op_w: spec.bus.opcode_bits,
+            mode_w: spec.bus.mode_bits,
+            fifo_depth,
+            fifo_aw,
+            level_w,
+            tail_w,
+            coord_w,
+            count_w: spec.frame.count_bits,
+            max_span: spec.frame.max_span,
+            frame_w: coord_w + 1,
+            fb_aw: 2 * coord_w + 1,
+            reg_w,
+            zw,
+            zbuf_w,
+            z_shift: spec.depth.frac - zbuf_w,
+            pix_w: o.pixel_bits,
+            ofrac: o.frac,
+            tab_idx_w,
+            tab_len: o.table_len() as u32,
+            tab_max: 1 << o.table_addr_bits,
+            tab_e_w,
+            amb_w,
+            tap_w,
+            fd_shift,
+            fs_shift,
+            table_shift,
+            sum_w,
+            left_w,
+            phase_w,
+            err_w: err::BITS,
+            err_bit: [
+                flag_bit(err::OPCODE),
+                flag_bit(err::TRUNCATED),
+                flag_bit(err::MODE),
+                flag_bit(err::SPAN),
+                flag_bit(err::ADDR),
+            ],
+            op_nop: spec.opcodes.nop,
+            op_frame: spec.opcodes.frame,
+            op_mode: spec.opcodes.mode,
+            op_ambient: spec.opcodes.ambient,
+            op_table: spec.opcodes.table,
+            op_tri: spec.opcodes.tri,
+            op_span: spec.opcodes.span,
+            modes,
+            loads,
+            span_sched,
+            tri_sched,
+            acc_slots,
+            adder_w,
+            adders,
+            signals,
+        };
+        // The signals the model traces must have the widths the RTL registers have.
+        for s in &p.signals {
+            let w = p.signal_width(&s.name)?;
+            if w != s.width {
+                return bad(format!(
+                    "signal {}: the model traces {} bits, the RTL has {w}",
+                    s.name, s.width
+                ));
+            }
+        }
+        Ok(p)
+    }
+
+    /// True when some command of some mode loads `t`.
+    pub fn loaded(&self, t: Target) -> bool {
+        self.span_sched
+            .iter()
+            .chain(&self.tri_sched)
+            .any(|(_, s)| s.iter().any(|f| f.target == t))
+    }
+
+    pub fn load(&self, t: Target) -> LoadShape {
+        self.loads.iter().find(|(x, _)| *x == t).unwrap().1
+    }
+
+    /// Index of the f register of channel `chan` in the flat register file.
+    pub fn f_reg(chan: usize) -> usize {
+        chan * REGS_PER_CHANNEL
+    }
+
+    /// Width of a trace signal as the RTL holds it.
+    pub fn signal_width(&self, name: &str) -> Result<u32, RtlError> {
+        Ok(match name {
+            "bus.valid" | "bus.ready" | "bus.eos" | "dec.busy" | "dec.pop" | "dec.pend_ready"
+            | "array.active" | "out.valid" | "wr.valid" | "wr.pass" => 1,
+            "bus.data" => self.bus_w,
+            "fifo.level" => self.level_w,
+            "dec.left" => self.left_w,
+            "dec.errors" => self.err_w,
+            "array.mode" => self.mode_w,
+            "array.phase" => self.phase_w,
+            "span.x" | "span.y" | "out.x" | "out.y" | "wr.x" | "wr.y" => self.coord_w,
+            "span.count" => self.count_w,
+            "span.z" | "span.dz" => self.zw,
+            "out.idx" => self.tab_idx_w,
+            "out.spec" => self.tab_e_w,
+            "out.pix" | "wr.pix" => self.pix_w,
+            "wr.z" => self.zbuf_w,
+            n => match n.strip_prefix("array.").and_then(RegId::parse) {
+                Some(r) => self.reg_w[r.flat()],
+                None => {
+                    return Err(RtlError::Unsupported(format!(
+                        "the model traces `{n}`, which the RTL does not know"
+                    )))
+                }
+            },
+        })
+    }
+}
