@@ -2,7 +2,7 @@
 //! triangles per second; reference pixels per second) and the chip's own figure of merit
 //! (pixels per clock per built-in scene and mode). Every figure is the median of `--runs`.
 
-use crate::common::load_spec;
+use crate::common::{load_spec, median};
 use crate::sim::{do_setup, simulate};
 use anyhow::{anyhow, Result};
 use serde_json::json;
@@ -33,18 +33,6 @@ pub struct Args {
     /// Measure only the untraced model (setup once, then the model `--runs` times).
     #[arg(long)]
     pub model_only: bool,
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(|a, b| a.total_cmp(b));
-    let n = v.len();
-    if n == 0 {
-        0.0
-    } else if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        (v[n / 2 - 1] + v[n / 2]) / 2.0
-    }
 }
 
 fn time<T>(f: impl FnOnce() -> T) -> (f64, T) {

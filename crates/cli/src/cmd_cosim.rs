@@ -8,7 +8,7 @@
 //! `--bench` measures simulated clocks per second of the model and of the Verilator build of
 //! the RTL on the same command stream, untraced and with VCD tracing.
 
-use crate::common::{load_spec, parse_method, Failed};
+use crate::common::{load_spec, median, parse_method, Failed};
 use crate::sim::do_setup;
 use anyhow::{anyhow, bail, Context, Result};
 use serde_json::json;
@@ -258,18 +258,6 @@ pub fn run(a: Args) -> Result<()> {
         .into());
     }
     Ok(())
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(|a, b| a.total_cmp(b));
-    let n = v.len();
-    if n == 0 {
-        0.0
-    } else if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        (v[n / 2 - 1] + v[n / 2]) / 2.0
-    }
 }
 
 /// The model stepped with `Chip::step` every clock (no stretch fast path), as

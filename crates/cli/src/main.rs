@@ -39,43 +39,65 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Cmd {
     /// Run the model on a scene and write the frame buffer as a PNG.
-    #[command(after_help = "Examples:\n  shadelsi render\n  shadelsi render --scene coarse --method gouraud --out coarse.png\n  shadelsi render --scene my-scene.json --spec my-spec.json --json")]
+    #[command(
+        after_help = "Examples:\n  shadelsi render\n  shadelsi render --scene coarse --method gouraud --out coarse.png\n  shadelsi render --scene my-scene.json --spec my-spec.json --json"
+    )]
     Render(cmd_render::Args),
     /// Render the scene with the float reference renderer (exact Phong or a method in f64).
-    #[command(after_help = "Examples:\n  shadelsi reference --method phong --out phong.png\n  shadelsi reference --scene torus --method kai-cubic --rgb --out torus.png")]
+    #[command(
+        after_help = "Examples:\n  shadelsi reference --method phong --out phong.png\n  shadelsi reference --scene torus --method kai-cubic --rgb --out torus.png"
+    )]
     Reference(cmd_reference::Args),
     /// Write the host setup (control points, polynomials, start values, command words) as JSON.
-    #[command(after_help = "Examples:\n  shadelsi setup --scene triangle --method kai-cubic --out setup.json")]
+    #[command(
+        after_help = "Examples:\n  shadelsi setup --scene triangle --method kai-cubic --out setup.json"
+    )]
     Setup(cmd_setup::Args),
     /// Run the model and write a per-clock trace (CSV or JSON Lines).
-    #[command(after_help = "Examples:\n  shadelsi trace --scene triangle --out t.csv\n  shadelsi trace --out t.jsonl --cycles 1000..2000 --signals array,out.pix\n  shadelsi trace --out t.csv --max-clocks 50000")]
+    #[command(
+        after_help = "Examples:\n  shadelsi trace --scene triangle --out t.csv\n  shadelsi trace --out t.jsonl --cycles 1000..2000 --signals array,out.pix\n  shadelsi trace --out t.csv --max-clocks 50000"
+    )]
     Trace(cmd_trace::Args),
     /// Run the model and write a VCD waveform for GTKWave.
-    #[command(after_help = "Examples:\n  shadelsi vcd --scene triangle --out t.vcd        # then: gtkwave t.vcd\n  shadelsi vcd --out w.vcd --cycles 5000..6000")]
+    #[command(
+        after_help = "Examples:\n  shadelsi vcd --scene triangle --out t.vcd        # then: gtkwave t.vcd\n  shadelsi vcd --out w.vcd --cycles 5000..6000"
+    )]
     Vcd(cmd_vcd::Args),
     /// Compare the model's image with the float reference (exit 1 when over the bound).
-    #[command(after_help = "Examples:\n  shadelsi compare --scene torus --method kai-cubic\n  shadelsi compare --against phong --heatmap err.png --json")]
+    #[command(
+        after_help = "Examples:\n  shadelsi compare --scene torus --method kai-cubic\n  shadelsi compare --against phong --heatmap err.png --json"
+    )]
     Compare(cmd_compare::Args),
     /// Compare two per-clock traces and report the first divergence (exit 1 when they differ).
-    #[command(after_help = "Examples:\n  shadelsi diff-trace traces/triangle-gouraud.csv mine.csv\n  shadelsi diff-trace a.csv b.jsonl --json")]
+    #[command(
+        after_help = "Examples:\n  shadelsi diff-trace traces/triangle-gouraud.csv mine.csv\n  shadelsi diff-trace a.csv b.jsonl --json"
+    )]
     DiffTrace(cmd_diff_trace::Args),
     /// Measure Mach bands: derivative and value jumps across shared edges, per method.
-    #[command(after_help = "Examples:\n  shadelsi machband --scene coarse\n  shadelsi machband --scene torus --methods gouraud,kai-cubic,kai-smooth --json")]
+    #[command(
+        after_help = "Examples:\n  shadelsi machband --scene coarse\n  shadelsi machband --scene torus --methods gouraud,kai-cubic,kai-smooth --json"
+    )]
     Machband(cmd_machband::Args),
     /// Sweep register fraction bits and report the error and the span length where 1 LSB breaks.
-    #[command(after_help = "Examples:\n  shadelsi sweep --group d --bits 16..44 --out sweep-d.png\n  shadelsi sweep --group s --bits 30..48 --json")]
+    #[command(
+        after_help = "Examples:\n  shadelsi sweep --group d --bits 16..44 --out sweep-d.png\n  shadelsi sweep --group s --bits 30..48 --json"
+    )]
     Sweep(cmd_sweep::Args),
     /// List the built-in scenes.
     #[command(after_help = "Examples:\n  shadelsi scenes\n  shadelsi scenes --json")]
     Scenes(cmd_scenes::Args),
     /// Measure simulator and chip performance.
-    #[command(after_help = "Examples:\n  shadelsi bench\n  shadelsi bench --json --runs 7\n  shadelsi bench --model-only --triangles 2000")]
+    #[command(
+        after_help = "Examples:\n  shadelsi bench\n  shadelsi bench --json --runs 7\n  shadelsi bench --model-only --triangles 2000"
+    )]
     Bench(cmd_bench::Args),
     /// Write the synthesizable Verilog of the chip (from the hw-spec) and its co-simulation harnesses.
     #[command(after_help = "Examples:\n  shadelsi rtl --out rtl/ --lint --synth")]
     Rtl(cmd_rtl::Args),
     /// Co-simulate the RTL (Verilator, Icarus) against the model clock by clock; --bench for speed.
-    #[command(after_help = "Examples:\n  shadelsi cosim --scene triangle --method kai-cubic --sim both\n  shadelsi cosim --bench")]
+    #[command(
+        after_help = "Examples:\n  shadelsi cosim --scene triangle --method kai-cubic --sim both\n  shadelsi cosim --bench"
+    )]
     Cosim(cmd_cosim::Args),
 }
 
