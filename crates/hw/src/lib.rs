@@ -124,11 +124,9 @@ impl Status {
 struct CMode {
     defined: bool,
     phases: u8,
-    nadd: [u8; MAX_PHASES],
-    add: [[(u8, u8); 4]; MAX_PHASES],
     /// Per phase and channel: the bit mask of registers (f = bit 0 .. D2 = bit 2) that take
-    /// their next difference. Equivalent to `add` (the spec allows only `r += next(r)` in one
-    /// channel, each register at most once a phase), in the form the hot loop steps.
+    /// their next difference: the spec's adder list of the phase (which allows only
+    /// `r += next(r)` within one channel, each register at most once a phase).
     steps: [[u8; CHANNELS]; MAX_PHASES],
     specular: bool,
 }
@@ -578,9 +576,7 @@ impl Chip {
             c.phases = m.phases.len() as u8;
             c.specular = m.specular_table;
             for (pi, p) in m.phases.iter().enumerate() {
-                c.nadd[pi] = p.len() as u8;
-                for (ai, (d, a)) in p.iter().enumerate() {
-                    c.add[pi][ai] = (d.flat() as u8, a.flat() as u8);
+                for (d, _) in p {
                     c.steps[pi][d.chan as usize] |= 1 << d.idx;
                 }
             }
