@@ -10,7 +10,7 @@
 //! This crate must not depend on the scene, setup, reference, trace or CLI crates.
 
 use shadelsi_spec::{
-    bits_for, mask, sext, Mode, RegId, Spec, CHANNELS, MAX_MODES, MAX_PHASES, REGS_PER_CHANNEL,
+    bits_for, mask, Mode, RegId, Spec, CHANNELS, MAX_MODES, MAX_PHASES, REGS_PER_CHANNEL,
 };
 
 mod signals;
@@ -146,9 +146,12 @@ struct Field {
     target: Target,
     shift: u32,
     last: bool,
-    /// Bits the command carries for this value, and their left shift into the register.
-    bits: u32,
+    /// Mask of the bits the command carries for this value, their left shift into the
+    /// register, and the sign-extension shift of the register (`64 - width`; 0 for the
+    /// unsigned count).
+    carried_mask: u64,
     load_shift: u32,
+    ext_sh: u32,
 }
 
 /// A bank of registers: the array's active bank, and the pending bank the decoder fills.
@@ -189,14 +192,14 @@ struct Stage3 {
 enum Dec {
     #[default]
     Idle,
-    /// Collecting the data words of a command: which schedule, and the next field index.
+    /// Collecting the data words of a command: the next field of the schedule, and its end.
     Span {
-        mode: u8,
-        next: u16,
+        pos: u16,
+        end: u16,
     },
     Tri {
-        mode: u8,
-        next: u16,
+        pos: u16,
+        end: u16,
     },
 }
 
@@ -525,8 +528,11 @@ pub struct Chip {
     table_entry_mask: u64,
     table_index_bits: u32,
     // Decoder schedules per mode code.
-    span_sched: [Vec<Field>; MAX_MODES],
-    tri_sched: [Vec<Field>; MAX_MODES],
+    /// The data-word schedules of every mode's SPAN and TRI, end to end; `span_at` and
+    /// `tri_at` give each one's range.
+    sched: Vec<Field>,
+    span_at: [(u16, u16); MAX_MODES],
+    tri_at: [(u16, u16); MAX_MODES],
     // State.
     fifo: Vec<u64>,
     fifo_head: usize,
@@ -555,8 +561,9 @@ impl Chip {
     pub fn new(spec: &Spec, mem_w: u32, mem_h: u32) -> Chip {
         let modes = spec.modes();
         let mut cmodes = [CMode::default(); MAX_MODES];
-        let mut span_sched: [Vec<Field>; MAX_MODES] = Default::default();
-        let mut tri_sched: [Vec<Field>; MAX_MODES] = Default::default();
+        let mut sched: Vec<Field> = Vec::new();
+        let mut span_at = [(0u16, 0u16); MAX_MODES];
+        let mut tri_at = [(0u16, 0u16); MAX_MODES];
         let bw = spec.bus.width;
         let value_fields = |out: &mut Vec<Field>, target: Target, load: shadelsi_spec::Load| {
             let n = spec.words_for(load.carried.width);
@@ -565,8 +572,9 @@ impl Chip {
                     target,
                     shift: k * bw,
                     last: k + 1 == n,
-                    bits: load.carried.width,
+                    carried_mask: mask(load.carried.width),
                     load_shift: load.shift,
+                    ext_sh: 64 - load.reg.width,
                 });
             }
         };
@@ -580,23 +588,26 @@ impl Chip {
                     c.steps[pi][d.chan as usize] |= 1 << d.idx;
                 }
             }
-            let ss = &mut span_sched[m.code as usize];
-            ss.push(Field {
+            let start = sched.len() as u16;
+            sched.push(Field {
                 target: Target::Count,
                 shift: 0,
                 last: true,
-                bits: spec.frame.count_bits,
+                carried_mask: mask(spec.frame.count_bits),
                 load_shift: 0,
+                ext_sh: 0,
             });
-            value_fields(ss, Target::Z, spec.load_z());
+            value_fields(&mut sched, Target::Z, spec.load_z());
             for r in &m.span_regs {
-                value_fields(ss, Target::Reg(r.flat() as u8), spec.load_of(*r));
+                value_fields(&mut sched, Target::Reg(r.flat() as u8), spec.load_of(*r));
             }
-            let ts = &mut tri_sched[m.code as usize];
-            value_fields(ts, Target::Dz, spec.load_dz());
+            span_at[m.code as usize] = (start, sched.len() as u16);
+            let start = sched.len() as u16;
+            value_fields(&mut sched, Target::Dz, spec.load_dz());
             for r in &m.tri_regs {
-                value_fields(ts, Target::Reg(r.flat() as u8), spec.load_of(*r));
+                value_fields(&mut sched, Target::Reg(r.flat() as u8), spec.load_of(*r));
             }
+            tri_at[m.code as usize] = (start, sched.len() as u16);
         }
         let mut reg_sh = [0; NREGS];
         for (i, sh) in reg_sh.iter_mut().enumerate() {
@@ -632,8 +643,9 @@ impl Chip {
             max_span: spec.frame.max_span,
             table_entry_mask: o.table_fixed().mask(),
             table_index_bits: o.table_index_bits(),
-            span_sched,
-            tri_sched,
+            sched,
+            span_at,
+            tri_at,
             fifo: vec![0; spec.bus.fifo_depth as usize],
             fifo_head: 0,
             fifo_len: 0,
@@ -884,6 +896,21 @@ impl Chip {
     /// `k` clocks of the array and the output pipeline alone (see [`Chip::stretch`]).
     #[inline(always)]
     fn array_stretch(&mut self, k: u64) {
+        if k <= SHORT_STRETCH {
+            // Too short to repay copying the state out and back: step in place.
+            let mut mem = Mem {
+                fb: &mut self.fb,
+                zbuf: &mut self.zbuf,
+                w: self.frame_w,
+                h: self.frame_h,
+            };
+            for _ in 0..k {
+                stage3(&self.p, &mut mem, &mut self.counters);
+                stage2(&mut self.p, &self.cfg, &self.table);
+                stage1(&mut self.p, &self.cfg, &mut self.counters);
+            }
+            return;
+        }
         // On local copies, so that the loop keeps the state in registers.
         let mut p = self.p;
         let mut c = self.counters;
@@ -923,18 +950,14 @@ impl Chip {
                     let x = w & self.cfg.coord_mask;
                     self.pend.y = y as u32;
                     self.pend.x = x as u32;
-                    self.dec = Dec::Span {
-                        mode: self.pend.mode,
-                        next: 0,
-                    };
+                    let (pos, end) = self.span_at[self.pend.mode as usize];
+                    self.dec = Dec::Span { pos, end };
                 } else if op == ops.tri {
                     if pend_ready0 {
                         return false;
                     }
-                    self.dec = Dec::Tri {
-                        mode: self.pend.mode,
-                        next: 0,
-                    };
+                    let (pos, end) = self.tri_at[self.pend.mode as usize];
+                    self.dec = Dec::Tri { pos, end };
                 } else if op == ops.mode {
                     if pend_ready0 {
                         return false;
@@ -982,11 +1005,10 @@ impl Chip {
                 }
                 true
             }
-            Dec::Span { mode, next } => {
-                let f = self.span_sched[mode as usize][next as usize];
+            Dec::Span { pos, end } => {
+                let f = self.sched[pos as usize];
                 self.field(f, w);
-                let n = self.span_sched[mode as usize].len();
-                if next as usize + 1 == n {
+                if pos + 1 == end {
                     self.dec = Dec::Idle;
                     let c = self.pend.count;
                     if c == 0 || c > self.max_span {
@@ -995,24 +1017,17 @@ impl Chip {
                         self.pend_ready = true;
                     }
                 } else {
-                    self.dec = Dec::Span {
-                        mode,
-                        next: next + 1,
-                    };
+                    self.dec = Dec::Span { pos: pos + 1, end };
                 }
                 true
             }
-            Dec::Tri { mode, next } => {
-                let f = self.tri_sched[mode as usize][next as usize];
+            Dec::Tri { pos, end } => {
+                let f = self.sched[pos as usize];
                 self.field(f, w);
-                let n = self.tri_sched[mode as usize].len();
-                self.dec = if next as usize + 1 == n {
+                self.dec = if pos + 1 == end {
                     Dec::Idle
                 } else {
-                    Dec::Tri {
-                        mode,
-                        next: next + 1,
-                    }
+                    Dec::Tri { pos: pos + 1, end }
                 };
                 true
             }
@@ -1028,19 +1043,20 @@ impl Chip {
             return;
         }
         // The carried bits are the top bits of the register; the bits below load as zero.
-        let v = (self.acc & mask(f.bits)) << f.load_shift;
+        let v = (self.acc & f.carried_mask) << f.load_shift;
         self.acc = 0;
+        let value = ((v << f.ext_sh) as i64) >> f.ext_sh;
         match f.target {
-            Target::Reg(r) => {
-                let width = 64 - self.cfg.reg_sh[r as usize];
-                self.pend.regs[r as usize] = sext(v & mask(width), width);
-            }
-            Target::Z => self.pend.z = sext(v & mask(64 - self.cfg.z_sh), 64 - self.cfg.z_sh),
-            Target::Dz => self.pend.dz = sext(v & mask(64 - self.cfg.z_sh), 64 - self.cfg.z_sh),
+            Target::Reg(r) => self.pend.regs[r as usize] = value,
+            Target::Z => self.pend.z = value,
+            Target::Dz => self.pend.dz = value,
             Target::Count => self.pend.count = v as u32,
         }
     }
 }
+
+/// Stretches up to this many clocks are stepped in place by the stage functions.
+const SHORT_STRETCH: u64 = 8;
 
 /// One adder of the array: two's-complement sum of two registers at width `64 - sh`, wrapping
 /// (the carry out of the top bit is dropped). `sh` is `64 - width`.

@@ -125,8 +125,7 @@ pub(crate) fn capture_state(chip: &Chip, out: &mut [u64]) {
     out[S::FifoLevel as usize] = chip.fifo_len as u64;
     let (busy, left) = match chip.dec {
         Dec::Idle => (0, 0),
-        Dec::Span { mode, next } => (1, chip.span_sched[mode as usize].len() - next as usize),
-        Dec::Tri { mode, next } => (1, chip.tri_sched[mode as usize].len() - next as usize),
+        Dec::Span { pos, end } | Dec::Tri { pos, end } => (1, (end - pos) as usize),
     };
     out[S::DecBusy as usize] = busy;
     out[S::DecLeft as usize] = left as u64;
