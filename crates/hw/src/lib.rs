@@ -188,6 +188,19 @@ struct Stage3 {
     pix: u8,
 }
 
+/// What an opcode means, by opcode value (decoded once from the spec's opcode table).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Op {
+    Nop,
+    Frame,
+    Mode,
+    Ambient,
+    Table,
+    Tri,
+    Span,
+    Unknown,
+}
+
 #[derive(Debug, Clone, Copy, Default)]
 enum Dec {
     #[default]
@@ -522,7 +535,10 @@ pub struct Chip {
     bus_mask: u64,
     op_shift: u32,
     op_mask: u64,
+    op_kind: Vec<Op>,
     mode_mask: u64,
+    ambient_mask: u64,
+    table_entry_bits: u32,
     coord_bits: u32,
     max_span: u32,
     table_entry_mask: u64,
@@ -638,6 +654,24 @@ impl Chip {
             bus_mask: mask(bw),
             op_shift: bw - spec.bus.opcode_bits,
             op_mask: mask(spec.bus.opcode_bits),
+            op_kind: {
+                let o = &spec.opcodes;
+                let mut k = vec![Op::Unknown; 1 << spec.bus.opcode_bits];
+                for (code, op) in [
+                    (o.nop, Op::Nop),
+                    (o.frame, Op::Frame),
+                    (o.mode, Op::Mode),
+                    (o.ambient, Op::Ambient),
+                    (o.table, Op::Table),
+                    (o.tri, Op::Tri),
+                    (o.span, Op::Span),
+                ] {
+                    k[code as usize] = op;
+                }
+                k
+            },
+            ambient_mask: o.ambient_fixed().mask(),
+            table_entry_bits: o.table_fixed().width,
             mode_mask: mask(spec.bus.mode_bits),
             coord_bits: spec.frame.coord_bits,
             max_span: spec.frame.max_span,
@@ -863,9 +897,8 @@ impl Chip {
         if !self.pend_ready || self.fifo_len == 0 || !matches!(self.dec, Dec::Idle) {
             return false;
         }
-        let op = ((self.fifo[self.fifo_head] >> self.op_shift) & self.op_mask) as u32;
-        let o = &self.spec.opcodes;
-        [o.span, o.tri, o.mode, o.ambient, o.table, o.frame].contains(&op)
+        let op = ((self.fifo[self.fifo_head] >> self.op_shift) & self.op_mask) as usize;
+        !matches!(self.op_kind[op], Op::Nop | Op::Unknown)
     }
 
     /// Clocks that the array and the front end can be simulated apart from each other: the
@@ -940,68 +973,73 @@ impl Chip {
     fn decode(&mut self, w: u64, pend_ready0: bool, drained0: bool) -> bool {
         match self.dec {
             Dec::Idle => {
-                let op = ((w >> self.op_shift) & self.op_mask) as u32;
-                let ops = &self.spec.opcodes;
-                if op == ops.span {
-                    if pend_ready0 {
-                        return false;
+                match self.op_kind[((w >> self.op_shift) & self.op_mask) as usize] {
+                    Op::Span => {
+                        if pend_ready0 {
+                            return false;
+                        }
+                        let y = (w >> self.coord_bits) & self.cfg.coord_mask;
+                        let x = w & self.cfg.coord_mask;
+                        self.pend.y = y as u32;
+                        self.pend.x = x as u32;
+                        let (pos, end) = self.span_at[self.pend.mode as usize];
+                        self.dec = Dec::Span { pos, end };
                     }
-                    let y = (w >> self.coord_bits) & self.cfg.coord_mask;
-                    let x = w & self.cfg.coord_mask;
-                    self.pend.y = y as u32;
-                    self.pend.x = x as u32;
-                    let (pos, end) = self.span_at[self.pend.mode as usize];
-                    self.dec = Dec::Span { pos, end };
-                } else if op == ops.tri {
-                    if pend_ready0 {
-                        return false;
+                    Op::Tri => {
+                        if pend_ready0 {
+                            return false;
+                        }
+                        let (pos, end) = self.tri_at[self.pend.mode as usize];
+                        self.dec = Dec::Tri { pos, end };
                     }
-                    let (pos, end) = self.tri_at[self.pend.mode as usize];
-                    self.dec = Dec::Tri { pos, end };
-                } else if op == ops.mode {
-                    if pend_ready0 {
-                        return false;
+                    Op::Mode => {
+                        if pend_ready0 {
+                            return false;
+                        }
+                        let code = (w & self.mode_mask) as usize;
+                        if self.cfg.cmodes[code].defined {
+                            self.pend.mode = code as u8;
+                        } else {
+                            self.flag(err::MODE);
+                        }
                     }
-                    let code = (w & self.mode_mask) as usize;
-                    if self.cfg.cmodes[code].defined {
-                        self.pend.mode = code as u8;
-                    } else {
-                        self.flag(err::MODE);
+                    Op::Ambient => {
+                        if pend_ready0 {
+                            return false;
+                        }
+                        self.pend.ambient = (w & self.ambient_mask) as u32;
                     }
-                } else if op == ops.ambient {
-                    if pend_ready0 {
-                        return false;
+                    Op::Table => {
+                        if !drained0 {
+                            return false;
+                        }
+                        let data = w & self.table_entry_mask;
+                        let addr =
+                            ((w >> self.table_entry_bits) & mask(self.table_index_bits)) as usize;
+                        if addr < self.table.len() {
+                            self.table[addr] = data as u32;
+                        } else {
+                            self.flag(err::ADDR);
+                        }
                     }
-                    self.pend.ambient = (w & self.spec.output.ambient_fixed().mask()) as u32;
-                } else if op == ops.table {
-                    if !drained0 {
-                        return false;
+                    Op::Frame => {
+                        if !drained0 {
+                            return false;
+                        }
+                        let h = ((w >> self.coord_bits) & self.cfg.coord_mask) as u32;
+                        let wd = (w & self.cfg.coord_mask) as u32;
+                        if wd > self.mem_w || h > self.mem_h {
+                            self.flag(err::ADDR);
+                        } else {
+                            self.frame_w = wd;
+                            self.frame_h = h;
+                            // The frame-buffer controller's block clear (not a chip clock cost).
+                            self.fb.fill(0);
+                            self.zbuf.fill(0);
+                        }
                     }
-                    let data = w & self.table_entry_mask;
-                    let addr = ((w >> self.spec.output.table_fixed().width)
-                        & mask(self.table_index_bits)) as usize;
-                    if addr < self.table.len() {
-                        self.table[addr] = data as u32;
-                    } else {
-                        self.flag(err::ADDR);
-                    }
-                } else if op == ops.frame {
-                    if !drained0 {
-                        return false;
-                    }
-                    let h = ((w >> self.coord_bits) & self.cfg.coord_mask) as u32;
-                    let wd = (w & self.cfg.coord_mask) as u32;
-                    if wd > self.mem_w || h > self.mem_h {
-                        self.flag(err::ADDR);
-                    } else {
-                        self.frame_w = wd;
-                        self.frame_h = h;
-                        // The frame-buffer controller's block clear (not a chip clock cost).
-                        self.fb.fill(0);
-                        self.zbuf.fill(0);
-                    }
-                } else if op != ops.nop {
-                    self.flag(err::OPCODE);
+                    Op::Nop => {}
+                    Op::Unknown => self.flag(err::OPCODE),
                 }
                 true
             }
