@@ -5,7 +5,8 @@
 //! Every width, format, opcode and mode comes from a [`shadelsi_spec::Spec`]. The model knows
 //! nothing of files or trace formats: it hands a per-clock snapshot of its signals to an optional
 //! [`Probe`]. With [`NoProbe`] the clock loop has no allocation, no dynamic dispatch and no
-//! formatting.
+//! formatting, and [`Driver::run`] simulates the array and the front end apart while a span is in
+//! the array (a fast path proven equal to stepping clock by clock by `tests/fast_path.rs`).
 //!
 //! This crate must not depend on the scene, setup, reference, trace or CLI crates.
 
@@ -978,6 +979,11 @@ impl Chip {
                         if pend_ready0 {
                             return false;
                         }
+                        if !self.cfg.cmodes[self.pend.mode as usize].defined {
+                            // No MODE yet, and the reset mode is not in this spec's table.
+                            self.flag(err::MODE);
+                            return true;
+                        }
                         let y = (w >> self.coord_bits) & self.cfg.coord_mask;
                         let x = w & self.cfg.coord_mask;
                         self.pend.y = y as u32;
@@ -988,6 +994,11 @@ impl Chip {
                     Op::Tri => {
                         if pend_ready0 {
                             return false;
+                        }
+                        if !self.cfg.cmodes[self.pend.mode as usize].defined {
+                            // No MODE yet, and the reset mode is not in this spec's table.
+                            self.flag(err::MODE);
+                            return true;
                         }
                         let (pos, end) = self.tri_at[self.pend.mode as usize];
                         self.dec = Dec::Tri { pos, end };

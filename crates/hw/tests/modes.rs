@@ -271,3 +271,18 @@ fn depth_test_keeps_the_nearer_pixel() {
         &[200, 200, 200, 200, 50, 50, 0, 0]
     );
 }
+
+#[test]
+fn a_span_before_any_mode_in_a_spec_without_mode_0_is_flagged_not_a_panic() {
+    let mut spec = Spec::builtin();
+    spec.modes.retain(|m| m.code != 0);
+    let mode = spec.mode_by_name("quad2").unwrap();
+    let regs = [0i64; 8];
+    let mut e = Enc::new(&spec);
+    e.frame(8, 1).tri(&mode, 0, &regs).span(&mode, 0, 0, 4, 0, &regs);
+    let mut chip = Chip::new(&spec, 8, 1);
+    let r = run(&mut chip, &e.words, &mut NoProbe, Some(10_000));
+    assert!(!r.truncated);
+    assert_ne!(r.status.errors & err::MODE, 0, "{}", r.status.describe());
+    assert_eq!(r.counters.pixels, 0);
+}

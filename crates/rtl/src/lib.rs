@@ -12,6 +12,9 @@
 //! Every width in the RTL is a `localparam` whose value comes from the spec (see
 //! [`params::Params`]); the mode table and command schedules are generated from
 //! `spec.modes()`. docs/rtl.md describes the design and the co-simulation.
+//!
+//! It uses the spec, the model (the golden reference it is compared with) and the trace crate;
+//! it must not depend on the scene, setup, reference or CLI crates.
 
 pub mod harness;
 pub mod params;

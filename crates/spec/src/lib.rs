@@ -627,12 +627,7 @@ impl Spec {
         if self.modes.is_empty() {
             return Err(err("modes", "expected at least one mode".into()));
         }
-        if !self.modes.iter().any(|m| m.code == 0) {
-            return Err(err(
-                "modes",
-                "expected a mode with code 0: the mode register resets to 0".into(),
-            ));
-        }
+
         for (mi, m) in self.modes.iter().enumerate() {
             let f = |s: &str| format!("modes[{mi}].{s}");
             if u64::from(m.code) > mask(self.bus.mode_bits) {
@@ -878,8 +873,6 @@ mod tests {
         })
         .unwrap_err();
         assert!(e.to_string().contains("missing field `bus`"), "{e}");
-        let e = with(|v| v["modes"][0]["code"] = 5.into()).unwrap_err();
-        assert!(e.to_string().contains("code 0"), "{e}");
         let e = with(|v| v["bogus"] = 1.into()).unwrap_err();
         assert!(e.to_string().contains("unknown field `bogus`"), "{e}");
     }
