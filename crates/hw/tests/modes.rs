@@ -279,7 +279,9 @@ fn a_span_before_any_mode_in_a_spec_without_mode_0_is_flagged_not_a_panic() {
     let mode = spec.mode_by_name("quad2").unwrap();
     let regs = [0i64; 8];
     let mut e = Enc::new(&spec);
-    e.frame(8, 1).tri(&mode, 0, &regs).span(&mode, 0, 0, 4, 0, &regs);
+    e.frame(8, 1)
+        .tri(&mode, 0, &regs)
+        .span(&mode, 0, 0, 4, 0, &regs);
     let mut chip = Chip::new(&spec, 8, 1);
     let r = run(&mut chip, &e.words, &mut NoProbe, Some(10_000));
     assert!(!r.truncated);
