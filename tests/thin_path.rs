@@ -28,6 +28,7 @@ fn raw_example() -> ScreenScene {
             material: 0,
         }],
         warnings: vec![],
+        notes: vec![],
     }
 }
 

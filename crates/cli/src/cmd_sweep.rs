@@ -206,6 +206,7 @@ pub fn synthetic(len: u32) -> ScreenScene {
         }],
         meshes: vec![mesh],
         warnings: vec![],
+        notes: vec![],
     }
 }
 

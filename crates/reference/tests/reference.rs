@@ -35,6 +35,7 @@ fn scene(
         materials,
         meshes,
         warnings: vec![],
+        notes: vec![],
     }
 }
 

@@ -270,6 +270,7 @@ pub(crate) fn build(
 
     let mut meshes = Vec::new();
     let mut warnings = Vec::new();
+    let mut notes = Vec::new();
     if sf.meshes.is_empty() {
         warnings.push("the scene has no meshes".to_string());
     }
@@ -401,6 +402,7 @@ pub(crate) fn build(
             width,
             height,
             &mut warnings,
+            &mut notes,
         )?;
         meshes.push(mesh);
     }
@@ -418,6 +420,7 @@ pub(crate) fn build(
         materials,
         meshes,
         warnings,
+        notes,
     })
 }
 
@@ -513,6 +516,7 @@ fn project(
     width: u32,
     height: u32,
     warnings: &mut Vec<String>,
+    notes: &mut Vec<String>,
 ) -> Result<ScreenMesh, SceneError> {
     let depth: Vec<f64> = m.positions.iter().map(|&p| camera.depth(p)).collect();
     let screen: Vec<Option<V3>> = m.positions.iter().map(|&p| camera.project(p)).collect();
@@ -569,7 +573,7 @@ fn project(
     }
     let total = m.triangles.len();
     if culled > 0 {
-        warnings.push(format!(
+        notes.push(format!(
             "{label}: culled {culled} of {total} triangles as back faces"
         ));
     }

@@ -93,6 +93,8 @@ pub struct ScreenScene {
     pub meshes: Vec<ScreenMesh>,
     /// Warnings produced while building (culled or degenerate input, and so on).
     pub warnings: Vec<String>,
+    /// Information that is no cause for concern (how many back faces were culled, say).
+    pub notes: Vec<String>,
 }
 
 impl ScreenScene {

@@ -64,5 +64,6 @@ pub fn stress_scene(triangles: usize, width: u32, height: u32) -> ScreenScene {
             material: 0,
         }],
         warnings: Vec::new(),
+        notes: Vec::new(),
     }
 }

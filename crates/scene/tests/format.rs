@@ -145,10 +145,16 @@ fn culling_drops_back_faces() {
         r#"{ "plane": {}, "transform": { "rotate_deg": [0, 180, 0] } }"#,
     ));
     assert_eq!(s.triangle_count(), 0);
+    // Culling is information, not a warning.
     assert!(
-        s.warnings
+        s.notes
             .iter()
             .any(|w| w.contains("culled 2 of 2 triangles as back faces")),
+        "{:?}",
+        s.notes
+    );
+    assert!(
+        s.warnings.iter().all(|w| !w.contains("culled")),
         "{:?}",
         s.warnings
     );
@@ -400,11 +406,7 @@ fn obj_without_normals_gets_smooth_area_weighted_normals() {
         };
         assert!(close(*n, want), "{p:?} {n:?}");
     }
-    assert!(
-        s.warnings.iter().all(|w| w.contains("culled")),
-        "{:?}",
-        s.warnings
-    );
+    assert!(s.warnings.is_empty(), "{:?}", s.warnings);
     // smooth_normals overrides the file's normals.
     let s = obj_scene(
         dir.path(),
