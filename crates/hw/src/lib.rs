@@ -443,18 +443,13 @@ fn kernel<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u
     let (mut x, mut z, mut count, mut ph) = (p.act.x, p.act.z, p.act.count, p.phase);
     let mut q2 = p.s2;
     let mut q3 = p.s3;
-    let (mut pixels, mut written, mut failed) = (0u64, 0u64, 0u64);
+    let mut pixels = 0u64;
+    // The writer's counters, kept local so that the loop holds them in registers.
+    let mut wc = Counters::default();
     let mut q3_loaded = false;
     for _ in 0..k {
         if q3.valid {
-            let a = y as usize * mem.w as usize + q3.x as usize;
-            if q3.zq >= mem.zbuf[a] {
-                mem.zbuf[a] = q3.zq;
-                mem.fb[a] = q3.pix;
-                written += 1;
-            } else {
-                failed += 1;
-            }
+            write_pixel(mem, q3.x, y, q3.zq, q3.pix, &mut wc);
         }
         q3.valid = q2.valid;
         if q2.valid {
@@ -511,8 +506,8 @@ fn kernel<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u
     p.s3 = q3;
     c.busy_clocks += k;
     c.pixels += pixels;
-    c.pixels_written += written;
-    c.depth_fail += failed;
+    c.pixels_written += wc.pixels_written;
+    c.depth_fail += wc.depth_fail;
 }
 
 /// Combinational values of the last clock, kept for the probe.
@@ -873,12 +868,7 @@ impl Chip {
         let ready = self.fifo_len + usize::from(pop) < self.fifo.len();
         let accepted = bus.valid && ready;
         if accepted {
-            let mut tail = self.fifo_head + self.fifo_len;
-            if tail >= self.fifo.len() {
-                tail -= self.fifo.len();
-            }
-            self.fifo[tail] = bus.data & self.bus_mask;
-            self.fifo_len += 1;
+            self.fifo_push(bus.data);
             self.counters.words += 1;
         } else if bus.valid {
             self.counters.bus_wait_clocks += 1;
@@ -887,6 +877,17 @@ impl Chip {
             self.eos_seen = true;
         }
         (pop, ready, accepted)
+    }
+
+    /// Append a bus word to the FIFO (the caller has checked for room).
+    #[inline(always)]
+    fn fifo_push(&mut self, w: u64) {
+        let mut tail = self.fifo_head + self.fifo_len;
+        if tail >= self.fifo.len() {
+            tail -= self.fifo.len();
+        }
+        self.fifo[tail] = w & self.bus_mask;
+        self.fifo_len += 1;
     }
 
     /// True when, inside a stretch (array busy, so not drained), the decoder cannot take the
@@ -1202,12 +1203,7 @@ impl Driver<'_> {
         let room = (chip.fifo.len() - chip.fifo_len) as u64;
         let pushes = room.min(avail).min(n);
         for _ in 0..pushes {
-            let mut tail = chip.fifo_head + chip.fifo_len;
-            if tail >= chip.fifo.len() {
-                tail -= chip.fifo.len();
-            }
-            chip.fifo[tail] = self.words[self.next] & chip.bus_mask;
-            chip.fifo_len += 1;
+            chip.fifo_push(self.words[self.next]);
             self.next += 1;
         }
         chip.counters.words += pushes;
