@@ -30,20 +30,32 @@ fn assert_same(a: &Chip, b: &Chip, what: &str) {
     assert!(a.z_buffer() == b.z_buffer(), "{what}: z-buffer");
 }
 
+/// The built-in spec with another span-queue depth and FIFO depth.
+fn spec_with(span_queue: u32, fifo_depth: u32) -> Spec {
+    let mut spec = Spec::builtin();
+    spec.timing.span_queue = span_queue;
+    spec.bus.fifo_depth = fifo_depth;
+    spec.validate("test").unwrap();
+    spec
+}
+
 #[test]
 fn every_builtin_scene_and_method() {
-    let spec = Spec::builtin();
-    for (name, _) in shadelsi_scene::builtin_list() {
-        let scene = shadelsi_scene::builtin(name).unwrap();
-        for m in Method::ALL {
-            let s = setup(&spec, &scene, m, SetupOptions::default()).unwrap();
-            let (a, b) = both(&spec, &s.words, scene.width, scene.height, u64::MAX);
-            assert_same(&a, &b, &format!("{name} {m}"));
-            assert!(a.done());
-            // Stopping in the middle of the run, too.
-            let half = a.counters().clocks / 2 + 7;
-            let (a, b) = both(&spec, &s.words, scene.width, scene.height, half);
-            assert_same(&a, &b, &format!("{name} {m} at clock {half}"));
+    let builtin = Spec::builtin();
+    // The built-in queue and FIFO, then the smallest queue and a FIFO not a power of two.
+    for (spec, what) in [(builtin, "built-in"), (spec_with(1, 5), "queue 1 fifo 5")] {
+        for (name, _) in shadelsi_scene::builtin_list() {
+            let scene = shadelsi_scene::builtin(name).unwrap();
+            for m in Method::ALL {
+                let s = setup(&spec, &scene, m, SetupOptions::default()).unwrap();
+                let (a, b) = both(&spec, &s.words, scene.width, scene.height, u64::MAX);
+                assert_same(&a, &b, &format!("{what}: {name} {m}"));
+                assert!(a.done());
+                // Stopping in the middle of the run, too.
+                let half = a.counters().clocks / 2 + 7;
+                let (a, b) = both(&spec, &s.words, scene.width, scene.height, half);
+                assert_same(&a, &b, &format!("{what}: {name} {m} at clock {half}"));
+            }
         }
     }
 }
@@ -59,8 +71,9 @@ proptest! {
         cut in any::<usize>(),
         mem_shrink in 0u32..3,
         stop in any::<u64>(),
+        span_queue in 1u32..6,
     ) {
-        let spec = Spec::builtin();
+        let spec = spec_with(span_queue, Spec::builtin().bus.fifo_depth);
         let scene = shadelsi_scene::builtin("triangle").unwrap();
         let s = setup(&spec, &scene, Method::ALL[method], SetupOptions::default()).unwrap();
         let mut words = s.words.clone();

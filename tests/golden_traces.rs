@@ -50,6 +50,12 @@ const GOLDENS: &[Golden] = &[
         mode: "cubic1",
         clocks: Some("0..5000"),
     },
+    Golden {
+        scene: "matte",
+        method: "kai-quad",
+        mode: "quad1",
+        clocks: Some("0..5000"),
+    },
 ];
 
 const BLESS_HOW: &str = "SHADELSI_BLESS=1 cargo test -p shadelsi-suite --test golden_traces";
@@ -193,6 +199,11 @@ fn golden_triangle_kai_cubic() {
 #[test]
 fn golden_matte_kai_cubic() {
     check(&GOLDENS[3]);
+}
+
+#[test]
+fn golden_matte_kai_quad() {
+    check(&GOLDENS[4]);
 }
 
 #[test]

@@ -155,7 +155,8 @@ struct Field {
     ext_sh: u32,
 }
 
-/// A bank of registers: the array's active bank, and the pending bank the decoder fills.
+/// A bank of registers: the array's active bank, the entries of the span queue, and the
+/// pending bank the decoder fills.
 #[derive(Debug, Clone, Copy, Default)]
 struct Bank {
     regs: [i64; NREGS],
@@ -414,6 +415,7 @@ fn span_kernel(p: &mut Pipe, cfg: &Cfg, table: &[u32], mem: &mut Mem, c: &mut Co
     match (m.phases, st[0], st[1]) {
         (1, [0b001, 0], _) => kernel::<false, 0b001, 0, 0, 0>(p, cfg, table, mem, c, k),
         (1, [0b011, 0b011], _) => kernel::<false, 0b011, 0b011, 0, 0>(p, cfg, table, mem, c, k),
+        (1, [0b011, 0], _) => kernel::<false, 0b011, 0, 0, 0>(p, cfg, table, mem, c, k),
         (1, [0b111, 0], _) => kernel::<false, 0b111, 0, 0, 0>(p, cfg, table, mem, c, k),
         (2, [0b111, 0], [0, 0b111]) => kernel::<true, 0b111, 0, 0, 0b111>(p, cfg, table, mem, c, k),
         _ => kernel::<false, 0xff, 0xff, 0xff, 0xff>(p, cfg, table, mem, c, k),
@@ -552,7 +554,10 @@ pub struct Chip {
     dec: Dec,
     acc: u64,
     pend: Bank,
-    pend_ready: bool,
+    /// The span queue: complete spans waiting for the array, `q_len` of them from `q_head`.
+    queue: Vec<Bank>,
+    q_head: usize,
+    q_len: usize,
     table: Vec<u32>,
     frame_w: u32,
     frame_h: u32,
@@ -682,7 +687,9 @@ impl Chip {
             dec: Dec::Idle,
             acc: 0,
             pend: Bank::default(),
-            pend_ready: false,
+            queue: vec![Bank::default(); spec.timing.span_queue as usize],
+            q_head: 0,
+            q_len: 0,
             table: vec![0; o.table_len()],
             frame_w: mem_w,
             frame_h: mem_h,
@@ -746,7 +753,7 @@ impl Chip {
     pub fn quiescent(&self) -> bool {
         self.fifo_len == 0
             && matches!(self.dec, Dec::Idle)
-            && !self.pend_ready
+            && self.q_len == 0
             && !self.p.active
             && !self.p.s2.valid
             && !self.p.s3.valid
@@ -793,12 +800,13 @@ impl Chip {
 
     #[inline(always)]
     fn drained(&self) -> bool {
-        !self.p.active && !self.pend_ready && !self.p.s2.valid && !self.p.s3.valid
+        !self.p.active && self.q_len == 0 && !self.p.s2.valid && !self.p.s3.valid
     }
 
     #[inline(always)]
     fn step_inner(&mut self, bus: BusIn) -> bool {
-        let pend_ready0 = self.pend_ready;
+        let full0 = self.q_len == self.queue.len();
+        let queued0 = self.q_len > 0;
         let drained0 = self.drained();
         let mut mem = Mem {
             fb: &mut self.fb,
@@ -821,15 +829,20 @@ impl Chip {
                 self.counters.stall_clocks += 1;
             }
         }
-        // Span switch: the pending bank moves to the array on the edge where it frees up.
-        if !self.p.active && pend_ready0 {
-            self.p.act = self.pend;
+        // Span switch: the head of the span queue moves to the array on the edge where it
+        // frees up.
+        if !self.p.active && queued0 {
+            self.p.act = self.queue[self.q_head];
+            self.q_head += 1;
+            if self.q_head == self.queue.len() {
+                self.q_head = 0;
+            }
+            self.q_len -= 1;
             self.p.active = true;
             self.p.phase = 0;
-            self.pend_ready = false;
             self.counters.spans += 1;
         }
-        let (pop, ready, accepted) = self.front(bus, pend_ready0, drained0);
+        let (pop, ready, accepted) = self.front(bus, full0, drained0);
         self.counters.clocks += 1;
         self.comb = Comb {
             bus,
@@ -846,11 +859,11 @@ impl Chip {
     /// The front end: the decoder takes at most one word from the FIFO, then the FIFO takes
     /// the bus word if it has room. Returns (pop, ready, accepted).
     #[inline(always)]
-    fn front(&mut self, bus: BusIn, pend_ready0: bool, drained0: bool) -> (bool, bool, bool) {
+    fn front(&mut self, bus: BusIn, full0: bool, drained0: bool) -> (bool, bool, bool) {
         let mut pop = false;
         if self.fifo_len > 0 {
             let w = self.fifo[self.fifo_head];
-            pop = self.decode(w, pend_ready0, drained0);
+            pop = self.decode(w, full0, drained0);
             if pop {
                 self.fifo_head += 1;
                 if self.fifo_head == self.fifo.len() {
@@ -890,17 +903,23 @@ impl Chip {
         self.fifo_len += 1;
     }
 
-    /// True when, inside a stretch (array busy, so not drained), the decoder cannot take the
-    /// word at the head of the FIFO this clock, nor in any later clock of the stretch: it is
-    /// idle, a span waits in the pending bank, and the head word is a command that writes the
-    /// pending bank (or TABLE or FRAME, which wait for the drain).
+    /// True when, inside a stretch (array busy, so not drained, and the span queue does not
+    /// shrink), the decoder cannot take the word at the head of the FIFO this clock, nor in
+    /// any later clock of the stretch: the word is the last of a SPAN and the span queue is
+    /// full, or it is a TABLE or FRAME header, which waits for the drain.
     #[inline(always)]
     fn front_blocked(&self) -> bool {
-        if !self.pend_ready || self.fifo_len == 0 || !matches!(self.dec, Dec::Idle) {
+        if self.fifo_len == 0 {
             return false;
         }
-        let op = ((self.fifo[self.fifo_head] >> self.op_shift) & self.op_mask) as usize;
-        !matches!(self.op_kind[op], Op::Nop | Op::Unknown)
+        match self.dec {
+            Dec::Span { pos, end } => pos + 1 == end && self.q_len == self.queue.len(),
+            Dec::Tri { .. } => false,
+            Dec::Idle => {
+                let op = ((self.fifo[self.fifo_head] >> self.op_shift) & self.op_mask) as usize;
+                matches!(self.op_kind[op], Op::Table | Op::Frame)
+            }
+        }
     }
 
     /// Clocks that the array and the front end can be simulated apart from each other: the
@@ -909,7 +928,8 @@ impl Chip {
     ///
     /// In such a stretch the two halves of the chip do not interact: the span switch happens
     /// only on the span's last clock, a TABLE or FRAME command waits (the pipeline is not
-    /// drained), and the decoder writes only the pending bank, which the array does not read.
+    /// drained), and the decoder writes only the pending bank and the tail of the span
+    /// queue, which the array does not read.
     #[inline(always)]
     fn stretch(&self) -> u64 {
         if !self.p.active {
@@ -972,14 +992,11 @@ impl Chip {
 
     /// Decode one word; returns whether it was consumed this clock.
     #[inline(always)]
-    fn decode(&mut self, w: u64, pend_ready0: bool, drained0: bool) -> bool {
+    fn decode(&mut self, w: u64, full0: bool, drained0: bool) -> bool {
         match self.dec {
             Dec::Idle => {
                 match self.op_kind[((w >> self.op_shift) & self.op_mask) as usize] {
                     Op::Span => {
-                        if pend_ready0 {
-                            return false;
-                        }
                         if !self.cfg.cmodes[self.pend.mode as usize].defined {
                             // No MODE yet, and the reset mode is not in this spec's table.
                             self.flag(err::MODE);
@@ -993,9 +1010,6 @@ impl Chip {
                         self.dec = Dec::Span { pos, end };
                     }
                     Op::Tri => {
-                        if pend_ready0 {
-                            return false;
-                        }
                         if !self.cfg.cmodes[self.pend.mode as usize].defined {
                             // No MODE yet, and the reset mode is not in this spec's table.
                             self.flag(err::MODE);
@@ -1005,9 +1019,6 @@ impl Chip {
                         self.dec = Dec::Tri { pos, end };
                     }
                     Op::Mode => {
-                        if pend_ready0 {
-                            return false;
-                        }
                         let code = (w & self.mode_mask) as usize;
                         if self.cfg.cmodes[code].defined {
                             self.pend.mode = code as u8;
@@ -1016,9 +1027,6 @@ impl Chip {
                         }
                     }
                     Op::Ambient => {
-                        if pend_ready0 {
-                            return false;
-                        }
                         self.pend.ambient = (w & self.ambient_mask) as u32;
                     }
                     Op::Table => {
@@ -1056,6 +1064,10 @@ impl Chip {
                 true
             }
             Dec::Span { pos, end } => {
+                if pos + 1 == end && full0 {
+                    // The last word waits until the span queue has room.
+                    return false;
+                }
                 let f = self.sched[pos as usize];
                 self.field(f, w);
                 if pos + 1 == end {
@@ -1064,7 +1076,12 @@ impl Chip {
                     if c == 0 || c > self.max_span {
                         self.flag(err::SPAN);
                     } else {
-                        self.pend_ready = true;
+                        let mut tail = self.q_head + self.q_len;
+                        if tail >= self.queue.len() {
+                            tail -= self.queue.len();
+                        }
+                        self.queue[tail] = self.pend;
+                        self.q_len += 1;
                     }
                 } else {
                     self.dec = Dec::Span { pos: pos + 1, end };
@@ -1234,8 +1251,8 @@ impl Driver<'_> {
                         break;
                     }
                     let bus = self.bus();
-                    let pend_ready0 = chip.pend_ready;
-                    let (_, _, accepted) = chip.front(bus, pend_ready0, false);
+                    let full0 = chip.q_len == chip.queue.len();
+                    let (_, _, accepted) = chip.front(bus, full0, false);
                     chip.counters.clocks += 1;
                     self.next += usize::from(accepted);
                     i += 1;

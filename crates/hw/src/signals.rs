@@ -27,7 +27,7 @@ pub enum SignalId {
     DecBusy,
     DecLeft,
     DecPop,
-    DecPendReady,
+    DecQueued,
     DecErrors,
     ArrayActive,
     ArrayMode,
@@ -71,7 +71,7 @@ pub(crate) fn build(spec: &Spec) -> Vec<Signal> {
         s("dec.busy", 1),
         s("dec.left", words_left_bits(spec)),
         s("dec.pop", 1),
-        s("dec.pend_ready", 1),
+        s("dec.queued", spec.span_queue_bits()),
         s("dec.errors", err::BITS),
         s("array.active", 1),
         s("array.mode", spec.bus.mode_bits),
@@ -129,7 +129,7 @@ pub(crate) fn capture_state(chip: &Chip, out: &mut [u64]) {
     };
     out[S::DecBusy as usize] = busy;
     out[S::DecLeft as usize] = left as u64;
-    out[S::DecPendReady as usize] = chip.pend_ready as u64;
+    out[S::DecQueued as usize] = chip.q_len as u64;
     out[S::DecErrors as usize] = chip.status.errors as u64;
     out[S::ArrayActive as usize] = chip.p.active as u64;
     out[S::ArrayMode as usize] = chip.p.act.mode as u64;

@@ -159,6 +159,97 @@ fn clock_count_of_a_single_linear_span() {
 }
 
 #[test]
+fn quad1_mode_exact() {
+    check_mode("quad1");
+}
+
+/// Records the span-queue level, and the clocks where the decoder holds a word back.
+struct QueueProbe {
+    idx: [usize; 4],
+    max_queued: u64,
+    held: Vec<(u64, u64)>,
+    active: Vec<u64>,
+}
+impl Probe for QueueProbe {
+    fn clock(&mut self, clock: u64, v: &[u64]) {
+        let [queued, level, pop, active] = self.idx.map(|i| v[i]);
+        self.max_queued = self.max_queued.max(queued);
+        if level > 0 && pop == 0 {
+            self.held.push((clock, queued));
+        }
+        if active == 1 {
+            self.active.push(clock);
+        }
+    }
+}
+
+/// One long span, then `n` one-pixel spans: run under `spec`, return the probe and counters.
+fn long_then_short(spec: &Spec, n: u32) -> (QueueProbe, shadelsi_hw::Counters) {
+    let mode = spec.mode_by_name("linear").unwrap();
+    let regs = [0i64; 8];
+    let mut e = Enc::new(spec);
+    e.frame(256, 2).mode(mode.code).tri(&mode, 0, &regs);
+    e.span(&mode, 0, 0, 200, 0, &regs);
+    for i in 0..n {
+        e.span(&mode, 2 * i, 1, 1, 0, &regs);
+    }
+    let mut chip = Chip::new(spec, 256, 2);
+    let find = |n: &str| chip.signals().iter().position(|s| s.name == n).unwrap();
+    let mut probe = QueueProbe {
+        idx: [
+            find("dec.queued"),
+            find("fifo.level"),
+            find("dec.pop"),
+            find("array.active"),
+        ],
+        max_queued: 0,
+        held: vec![],
+        active: vec![],
+    };
+    let r = run(&mut chip, &e.words, &mut probe, None);
+    assert_eq!(r.status.errors, 0, "{}", r.status.describe());
+    (probe, r.counters)
+}
+
+#[test]
+fn the_span_queue_absorbs_short_spans_behind_a_long_one() {
+    // While a 200-pixel span renders, the decoder queues the one-pixel spans behind it (4
+    // words each in linear mode). The queue holds `span_queue` of them; the next one's last
+    // word waits (the FIFO holds it, dec.pop is 0) until the array takes the queue's head.
+    // Two spans more than the queue holds still run back to back: the array never idles
+    // from the long span's first pixel to the last short span's.
+    let spec = Spec::builtin();
+    let k = spec.timing.span_queue;
+    let n = k + 2;
+    let (probe, c) = long_then_short(&spec, n);
+    assert_eq!(probe.max_queued, u64::from(k));
+    assert!(
+        probe.held.iter().any(|&(_, q)| q == u64::from(k)),
+        "the decoder holds a word while the queue is full"
+    );
+    assert_eq!(c.spans, u64::from(n) + 1);
+    assert_eq!(c.busy_clocks, 200 + u64::from(n));
+    let (first, last) = (probe.active[0], *probe.active.last().unwrap());
+    assert_eq!(last - first + 1, 200 + u64::from(n), "no bubble");
+    // FRAME, MODE, TRI (1 + 1 + 2 words of dz + 1 of D1), then the long span's 4 words: it
+    // is ready after the clock that decodes its last word (word 9, decoded in clock 10) and
+    // enters the array at the end of clock 11.
+    assert_eq!(first, 12);
+    assert_eq!(
+        c.clocks,
+        first + 200 + u64::from(n) + 2,
+        "two clocks drain the pipeline"
+    );
+
+    // With a queue of one span, the short spans are bus-bound: 4 clocks each.
+    let mut one = spec.clone();
+    one.timing.span_queue = 1;
+    let (probe1, c1) = long_then_short(&one, n);
+    assert_eq!(probe1.max_queued, 1);
+    assert!(c1.clocks > c.clocks + 2 * u64::from(n), "{c1:?} vs {c:?}");
+}
+
+#[test]
 fn back_to_back_spans_switch_without_a_bubble() {
     // Two long spans: the second's words arrive while the first renders, so the array never
     // idles between them.

@@ -90,7 +90,7 @@ struct Case {
 
 fn cases(spec: &Spec) -> Vec<Case> {
     let mut out = Vec::new();
-    for mname in ["linear", "quad2", "cubic1", "cubic2"] {
+    for mname in ["linear", "quad1", "quad2", "cubic1", "cubic2"] {
         let mode = spec.mode_by_name(mname).unwrap();
         let regs = loadable(
             spec,

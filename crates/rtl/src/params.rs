@@ -69,6 +69,10 @@ pub struct Params {
     pub fifo_depth: u32,
     pub fifo_aw: u32,
     pub level_w: u32,
+    /// Span-queue depth (`timing.span_queue`), its pointer width and its level width.
+    pub sq: u32,
+    pub sq_aw: u32,
+    pub sq_w: u32,
     pub tail_w: u32,
     pub coord_w: u32,
     pub count_w: u32,
@@ -131,6 +135,12 @@ impl Params {
             ));
         }
         let fifo_aw = bits_for(u64::from(fifo_depth - 1));
+        let sq = spec.timing.span_queue;
+        if sq < 2 {
+            return bad(format!(
+                "timing.span_queue {sq}: the RTL span queue needs at least 2 entries"
+            ));
+        }
         let level_w = spec.fifo_level_bits();
         let tail_w = fifo_aw.max(level_w) + 1;
         let coord_w = spec.frame.coord_bits;
@@ -258,6 +268,9 @@ impl Params {
             fifo_depth,
             fifo_aw,
             level_w,
+            sq,
+            sq_aw: bits_for(u64::from(sq - 1)),
+            sq_w: spec.span_queue_bits(),
             tail_w,
             coord_w,
             count_w: spec.frame.count_bits,
@@ -339,10 +352,11 @@ impl Params {
     /// Width of a trace signal as the RTL holds it.
     pub fn signal_width(&self, name: &str) -> Result<u32, RtlError> {
         Ok(match name {
-            "bus.valid" | "bus.ready" | "bus.eos" | "dec.busy" | "dec.pop" | "dec.pend_ready"
-            | "array.active" | "out.valid" | "wr.valid" | "wr.pass" => 1,
+            "bus.valid" | "bus.ready" | "bus.eos" | "dec.busy" | "dec.pop" | "array.active"
+            | "out.valid" | "wr.valid" | "wr.pass" => 1,
             "bus.data" => self.bus_w,
             "fifo.level" => self.level_w,
+            "dec.queued" => self.sq_w,
             "dec.left" => self.left_w,
             "dec.errors" => self.err_w,
             "array.mode" => self.mode_w,

@@ -1,6 +1,6 @@
 //! The Verilog-2005 text of the chip, generated from [`Params`].
 //!
-//! Synthesizable modules: `shadelsi_chip` (the top: decoder, pending and active banks, the
+//! Synthesizable modules: `shadelsi_chip` (the top: decoder, pending bank, span queue, active bank, the
 //! four-adder array and span unit, output stage, pixel writer, status), `shadelsi_fifo` (the
 //! command FIFO) and `shadelsi_table` (the power-table RAM, asynchronous read). For simulation
 //! only: `shadelsi_fbmem` (frame and z-buffer memory with the block clear) and `shadelsi_sim`
@@ -71,7 +71,7 @@ fn trace_source(p: &Params, name: &str) -> (String, String) {
         "dec.busy" => ("1", "~dec_idle"),
         "dec.left" => ("LEFT_W", "dec_left"),
         "dec.pop" => ("1", "dec_pop"),
-        "dec.pend_ready" => ("1", "pend_ready"),
+        "dec.queued" => ("SQ_W", "q_len"),
         "dec.errors" => ("ERR_W", "errors"),
         "array.active" => ("1", "act_active"),
         "array.mode" => ("MODE_W", "act_mode"),
@@ -118,7 +118,7 @@ fn range(w: &str) -> String {
 pub fn chip(p: &Params) -> String {
     let mut s = header(
         p,
-        "shadelsi_chip: the shading LSI (command FIFO, decoder, pending/active banks, four-adder\n// array and span unit, output stage, pixel writer, status).",
+        "shadelsi_chip: the shading LSI (command FIFO, decoder, pending bank, span queue, active\n// bank, four-adder array and span unit, output stage, pixel writer, status).",
     );
     let w = &mut s;
     let key_w = 1 + p.mode_w + p.left_w;
@@ -174,6 +174,14 @@ pub fn chip(p: &Params) -> String {
         p.level_w,
         "FIFO level counter: bits for bus.fifo_depth",
     );
+    lp(w, "SQ", p.sq, "timing.span_queue: spans the queue holds");
+    lp(
+        w,
+        "SQ_AW",
+        p.sq_aw,
+        "span-queue pointer: bits for span_queue - 1",
+    );
+    lp(w, "SQ_W", p.sq_w, "span-queue level: bits for span_queue");
     lp(w, "COORD_W", p.coord_w, "frame.coord_bits");
     lp(w, "COUNT_W", p.count_w, "frame.count_bits");
     lp(
@@ -433,7 +441,9 @@ pub fn chip(p: &Params) -> String {
         w,
         "  reg [LEFT_W-1:0] dec_left;   // words left of the command being collected (0: idle)
   reg dec_kind;                // 0: SPAN, 1: TRI
-  reg pend_ready;              // the pending bank holds a complete span
+  reg [SQ_W-1:0] q_len;        // spans in the span queue
+  reg [SQ_AW-1:0] q_head;      // the oldest, which the array takes next
+  reg [SQ_AW-1:0] q_tail;      // where the decoder puts the next complete span
   reg eos_seen;
   reg [ERR_W-1:0] errors;
   reg [FRAME_W-1:0] frame_w;
@@ -447,24 +457,27 @@ pub fn chip(p: &Params) -> String {
         )
         .unwrap();
     }
-    for bank in ["pend", "act"] {
+    for (bank, what, dim) in [
+        ("pend", "Pending bank (the decoder writes it)", ""),
+        ("q", "Span queue: SQ banks", " [0:SQ-1]"),
+        ("act", "Active bank (the array)", ""),
+    ] {
         writeln!(
             w,
-            "  // {} bank.
-  reg [MODE_W-1:0] {bank}_mode;
-  reg [AMB_W-1:0] {bank}_ambient;
-  reg [COORD_W-1:0] {bank}_x;
-  reg [COORD_W-1:0] {bank}_y;
-  reg [COUNT_W-1:0] {bank}_count;
-  reg [ZW-1:0] {bank}_z;
-  reg [ZW-1:0] {bank}_dz;",
-            if bank == "pend" { "Pending" } else { "Active" }
+            "  // {what}.
+  reg [MODE_W-1:0] {bank}_mode{dim};
+  reg [AMB_W-1:0] {bank}_ambient{dim};
+  reg [COORD_W-1:0] {bank}_x{dim};
+  reg [COORD_W-1:0] {bank}_y{dim};
+  reg [COUNT_W-1:0] {bank}_count{dim};
+  reg [ZW-1:0] {bank}_z{dim};
+  reg [ZW-1:0] {bank}_dz{dim};"
         )
         .unwrap();
         for i in 0..NREGS {
             writeln!(
                 w,
-                "  reg [{}-1:0] {bank}_{};",
+                "  reg [{}-1:0] {bank}_{}{dim};",
                 chan_w(reg_chan(i)),
                 reg_ident(i)
             )
@@ -525,11 +538,13 @@ pub fn chip(p: &Params) -> String {
         w,
         "
   // ---------------------------------------------------------------------------------------
-  // Decoder: one word per clock from the FIFO. A header stalls while the pending bank is full
-  // (SPAN, TRI, MODE, AMBIENT) or until the pipeline drains (TABLE, FRAME).
+  // Decoder: one word per clock from the FIFO. The last word of a SPAN stalls while the span
+  // queue is full; a TABLE or FRAME header stalls until the pipeline drains.
   wire fifo_ne = fifo_level != {{LEVEL_W{{1'b0}}}};
   wire dec_idle = dec_left == {{LEFT_W{{1'b0}}}};
-  wire drained = ~act_active & ~pend_ready & ~s2_valid & ~s3_valid;
+  wire q_empty = q_len == {{SQ_W{{1'b0}}}};
+  wire q_full = q_len == {};
+  wire drained = ~act_active & q_empty & ~s2_valid & ~s3_valid;
   wire [OP_W-1:0] op = fifo_q[BUS_W-1:BUS_W-OP_W];
   reg hdr_stall;
   reg hdr_bad_op;
@@ -537,14 +552,14 @@ pub fn chip(p: &Params) -> String {
     hdr_stall = 1'b0;
     hdr_bad_op = 1'b0;
     case (op)
-      OPC_SPAN, OPC_TRI, OPC_MODE, OPC_AMBIENT: hdr_stall = pend_ready;
+      OPC_SPAN, OPC_TRI, OPC_MODE, OPC_AMBIENT: hdr_stall = 1'b0;
       OPC_TABLE, OPC_FRAME: hdr_stall = ~drained;
       OPC_NOP: hdr_stall = 1'b0;
       default: hdr_bad_op = 1'b1;
     endcase
   end
   wire do_hdr = fifo_ne & dec_idle & ~hdr_stall;
-  wire do_data = fifo_ne & ~dec_idle;
+  wire do_data; // a data word is taken (after the command schedules, below)
   assign dec_pop = do_hdr | do_data;
   wire hdr_span = do_hdr & (op == OPC_SPAN);
   wire hdr_tri = do_hdr & (op == OPC_TRI);
@@ -553,7 +568,8 @@ pub fn chip(p: &Params) -> String {
   wire hdr_table = do_hdr & (op == OPC_TABLE);
   wire hdr_frame = do_hdr & (op == OPC_FRAME);
   // End of stream inside a command: the partial command is dropped.
-  wire trunc = ~fifo_ne & in_eos & eos_seen & ~dec_idle;"
+  wire trunc = ~fifo_ne & in_eos & eos_seen & ~dec_idle;",
+        lit(p.sq_w, u64::from(p.sq))
     )
     .unwrap();
 
@@ -666,6 +682,12 @@ pub fn chip(p: &Params) -> String {
     sched_cases(w, 0, "SPAN", &p.span_sched);
     sched_cases(w, 1, "TRI", &p.tri_sched);
     writeln!(w, "      default: ;\n    endcase\n  end").unwrap();
+    writeln!(
+        w,
+        "  // A data word is taken unless it is a SPAN's last and the span queue is full.
+  assign do_data = fifo_ne & ~dec_idle & ~(f_span_end & q_full);"
+    )
+    .unwrap();
 
     // Load values.
     writeln!(
@@ -779,6 +801,60 @@ pub fn chip(p: &Params) -> String {
     }
     writeln!(w, "    end\n  end").unwrap();
 
+    // Span queue.
+    writeln!(
+        w,
+        "
+  // Span queue: a SPAN whose last word is taken (count 1 .. max_span) enters at the tail,
+  // with the value that word loads; the array takes the head on the edge where it frees up.
+  wire span_ok = (pend_count != {{COUNT_W{{1'b0}}}}) & (pend_count <= MAX_SPAN);
+  wire q_push = do_data & f_span_end & span_ok;
+  wire q_pop;"
+    )
+    .unwrap();
+    let bank_fields: Vec<(String, String)> = {
+        let mut v: Vec<(String, String)> = ["mode", "ambient", "x", "y"]
+            .iter()
+            .map(|f| (f.to_string(), format!("pend_{f}")))
+            .collect();
+        let mut t = vec![Target::Count, Target::Z, Target::Dz];
+        t.extend((0..NREGS).map(Target::Reg));
+        for t in t {
+            let id = t.ident();
+            let e = if used(t) {
+                format!("(do_data & f_{id}) ? ld_{id} : pend_{id}")
+            } else {
+                format!("pend_{id}")
+            };
+            v.push((id, e));
+        }
+        v
+    };
+    writeln!(w, "  always @(posedge clk) begin\n    if (q_push) begin").unwrap();
+    for (id, e) in &bank_fields {
+        writeln!(w, "      q_{id}[q_tail] <= {e};").unwrap();
+    }
+    writeln!(w, "    end\n  end").unwrap();
+    writeln!(
+        w,
+        "  always @(posedge clk) begin
+    if (rst) begin
+      q_len <= {{SQ_W{{1'b0}}}};
+      q_head <= {{SQ_AW{{1'b0}}}};
+      q_tail <= {{SQ_AW{{1'b0}}}};
+    end else begin
+      if (q_push) q_tail <= (q_tail == {last}) ? {{SQ_AW{{1'b0}}}} : q_tail + {one};
+      if (q_pop) q_head <= (q_head == {last}) ? {{SQ_AW{{1'b0}}}} : q_head + {one};
+      if (q_push & ~q_pop) q_len <= q_len + {one_l};
+      if (q_pop & ~q_push) q_len <= q_len - {one_l};
+    end
+  end",
+        last = lit(p.sq_aw, u64::from(p.sq - 1)),
+        one = lit(p.sq_aw, 1),
+        one_l = lit(p.sq_w, 1),
+    )
+    .unwrap();
+
     // Mode table for the array.
     writeln!(
         w,
@@ -813,8 +889,10 @@ pub fn chip(p: &Params) -> String {
   wire act_last = act_phase == act_ph_last;
   // The span's last pixel leaves the array this clock.
   wire span_end = act_active & act_last & (act_count == ONE_N);
-  // Span switch: the pending bank moves to the array on the edge where the array frees up.
-  wire do_switch = pend_ready & (~act_active | span_end);
+  // Span switch: the head of the span queue moves to the array on the edge where the array
+  // frees up.
+  wire do_switch = ~q_empty & (~act_active | span_end);
+  assign q_pop = do_switch;
   wire [MP_W-1:0] mp_key = {{act_mode, act_phase}};"
     )
     .unwrap();
@@ -960,36 +1038,24 @@ pub fn chip(p: &Params) -> String {
       if (do_switch) begin
         act_active <= 1'b1;
         act_phase <= {{PHASE_W{{1'b0}}}};
-        act_mode <= pend_mode;
-        act_ambient <= pend_ambient;
-        act_x <= pend_x;
-        act_y <= pend_y;
-        act_count <= pend_count;
-        act_z <= pend_z;
-        act_dz <= pend_dz;"
+        act_mode <= q_mode[q_head];
+        act_ambient <= q_ambient[q_head];
+        act_x <= q_x[q_head];
+        act_y <= q_y[q_head];
+        act_count <= q_count[q_head];
+        act_z <= q_z[q_head];
+        act_dz <= q_dz[q_head];"
     )
     .unwrap();
     for i in 0..NREGS {
         let id = reg_ident(i);
-        writeln!(w, "        act_{id} <= pend_{id};").unwrap();
+        writeln!(w, "        act_{id} <= q_{id}[q_head];").unwrap();
     }
     writeln!(w, "      end\n    end\n  end").unwrap();
 
-    // pend_ready.
     writeln!(
         w,
         "
-  // A SPAN is ready after the clock that decodes its last word (count 1 .. max_span).
-  wire span_ok = (pend_count != {{COUNT_W{{1'b0}}}}) & (pend_count <= MAX_SPAN);
-  always @(posedge clk) begin
-    if (rst) begin
-      pend_ready <= 1'b0;
-    end else begin
-      if (do_switch) pend_ready <= 1'b0;
-      if (do_data & f_span_end & span_ok) pend_ready <= 1'b1;
-    end
-  end
-
   // Stage 2 input: the pixel leaves the array in the first phase.
   always @(posedge clk) begin
     if (rst) begin
@@ -1157,7 +1223,7 @@ pub fn chip(p: &Params) -> String {
     end
   end
   assign status = errors;
-  assign quiescent = ~fifo_ne & dec_idle & ~pend_ready & ~act_active & ~s2_valid & ~s3_valid;
+  assign quiescent = ~fifo_ne & dec_idle & q_empty & ~act_active & ~s2_valid & ~s3_valid;
   assign done = eos_seen & quiescent;
 
   // Trace port."
@@ -1425,6 +1491,7 @@ pub fn sim(p: &Params) -> String {
   localparam integer ZBUF_W = {};
   localparam integer ERR_W = {};
   localparam integer LEVEL_W = {};
+  localparam integer SQ_W = {};
   localparam integer LEFT_W = {};
   localparam integer MODE_W = {};
   localparam integer PHASE_W = {};
@@ -1455,6 +1522,7 @@ pub fn sim(p: &Params) -> String {
         p.zbuf_w,
         p.err_w,
         p.level_w,
+        p.sq_w,
         p.left_w,
         p.mode_w,
         p.phase_w,

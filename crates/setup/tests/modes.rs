@@ -27,9 +27,11 @@ fn modes_follow_method_and_specular_term() {
     };
     for s in [0.0, 0.5] {
         assert_eq!(name(Method::Gouraud, s), "linear", "gouraud, specular {s}");
-        assert_eq!(name(Method::Bishop, s), "quad2", "bishop, specular {s}");
-        assert_eq!(name(Method::KaiQuad, s), "quad2", "kai-quad, specular {s}");
     }
+    assert_eq!(name(Method::Bishop, 0.5), "quad2");
+    assert_eq!(name(Method::KaiQuad, 0.5), "quad2");
+    assert_eq!(name(Method::Bishop, 0.0), "quad1");
+    assert_eq!(name(Method::KaiQuad, 0.0), "quad1");
     assert_eq!(name(Method::KaiCubic, 0.5), "cubic2");
     assert_eq!(name(Method::KaiSmooth, 0.5), "cubic2");
     assert_eq!(name(Method::KaiCubic, 0.0), "cubic1");
@@ -44,9 +46,8 @@ fn modes_follow_method_and_specular_term() {
                 "{m}: {}",
                 mode.name
             );
-            // The power table only where there is a specular term to look up, except that
-            // quad2 is the only quadratic mode (a diffuse-only material loads a zero table).
-            let want_table = m != Method::Gouraud && (s > 0.0 || m.degree() == 2);
+            // The power table only where there is a specular term to look up.
+            let want_table = m != Method::Gouraud && s > 0.0;
             assert_eq!(
                 mode.specular_table, want_table,
                 "{m}, specular {s}: mode {}",

@@ -311,6 +311,9 @@ pub struct Timing {
     pub pipeline_stages: u32,
     /// Shading adders in the array.
     pub adders: u32,
+    /// Decoded spans that can wait for the array (the span queue between the decoder and
+    /// the array), 1 to 64.
+    pub span_queue: u32,
 }
 
 /// The whole specification, as the file holds it.
@@ -618,6 +621,12 @@ impl Spec {
                 ),
             ));
         }
+        if self.timing.span_queue == 0 || self.timing.span_queue > 64 {
+            return Err(err(
+                "timing.span_queue",
+                format!("expected 1 to 64 spans, got {}", self.timing.span_queue),
+            ));
+        }
         if self.timing.adders == 0 || self.timing.adders > 8 {
             return Err(err(
                 "timing.adders",
@@ -811,6 +820,11 @@ impl Spec {
     pub fn fifo_level_bits(&self) -> u32 {
         bits_for(u64::from(self.bus.fifo_depth))
     }
+
+    /// Width of the span queue's level counter.
+    pub fn span_queue_bits(&self) -> u32 {
+        bits_for(u64::from(self.timing.span_queue))
+    }
 }
 
 /// Bits needed to hold the value `n`.
@@ -825,7 +839,8 @@ mod tests {
     #[test]
     fn builtin_is_valid() {
         let s = Spec::builtin();
-        assert_eq!(s.modes().len(), 4);
+        assert_eq!(s.modes().len(), 5);
+        assert_eq!(s.timing.span_queue, 8);
         assert_eq!(s.channels.d.q(), "s11.36");
     }
 
@@ -875,6 +890,16 @@ mod tests {
         assert!(e.to_string().contains("missing field `bus`"), "{e}");
         let e = with(|v| v["bogus"] = 1.into()).unwrap_err();
         assert!(e.to_string().contains("unknown field `bogus`"), "{e}");
+        let e = with(|v| v["timing"]["span_queue"] = 0.into()).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "t.json: field `timing.span_queue`: expected 1 to 64 spans, got 0"
+        );
+        let e = with(|v| {
+            v["timing"].as_object_mut().unwrap().remove("span_queue");
+        })
+        .unwrap_err();
+        assert!(e.to_string().contains("missing field `span_queue`"), "{e}");
     }
 
     #[test]
