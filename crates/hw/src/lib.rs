@@ -200,6 +200,7 @@ enum Op {
     Table,
     Tri,
     Span,
+    SpanNext,
     Unknown,
 }
 
@@ -538,6 +539,7 @@ pub struct Chip {
     ambient_mask: u64,
     table_entry_bits: u32,
     coord_bits: u32,
+    count_mask: u64,
     max_span: u32,
     table_entry_mask: u64,
     table_index_bits: u32,
@@ -666,6 +668,7 @@ impl Chip {
                     (o.table, Op::Table),
                     (o.tri, Op::Tri),
                     (o.span, Op::Span),
+                    (o.span_next, Op::SpanNext),
                 ] {
                     k[code as usize] = op;
                 }
@@ -675,6 +678,7 @@ impl Chip {
             table_entry_bits: o.table_fixed().width,
             mode_mask: mask(spec.bus.mode_bits),
             coord_bits: spec.frame.coord_bits,
+            count_mask: mask(spec.frame.count_bits),
             max_span: spec.frame.max_span,
             table_entry_mask: o.table_fixed().mask(),
             table_index_bits: o.table_index_bits(),
@@ -1008,6 +1012,19 @@ impl Chip {
                         self.pend.x = x as u32;
                         let (pos, end) = self.span_at[self.pend.mode as usize];
                         self.dec = Dec::Span { pos, end };
+                    }
+                    Op::SpanNext => {
+                        if !self.cfg.cmodes[self.pend.mode as usize].defined {
+                            self.flag(err::MODE);
+                            return true;
+                        }
+                        // x and count in the header, the scanline below the last SPAN's.
+                        self.pend.x = (w & self.cfg.coord_mask) as u32;
+                        self.pend.count = ((w >> self.coord_bits) & self.count_mask) as u32;
+                        self.pend.y = ((u64::from(self.pend.y) + 1) & self.cfg.coord_mask) as u32;
+                        // The schedule without its first field (the count word).
+                        let (pos, end) = self.span_at[self.pend.mode as usize];
+                        self.dec = Dec::Span { pos: pos + 1, end };
                     }
                     Op::Tri => {
                         if !self.cfg.cmodes[self.pend.mode as usize].defined {

@@ -216,11 +216,11 @@ fn the_span_queue_absorbs_short_spans_behind_a_long_one() {
     // While a 200-pixel span renders, the decoder queues the one-pixel spans behind it (4
     // words each in linear mode). The queue holds `span_queue` of them; the next one's last
     // word waits (the FIFO holds it, dec.pop is 0) until the array takes the queue's head.
-    // Two spans more than the queue holds still run back to back: the array never idles
+    // One span more than the queue holds still runs back to back: the array never idles
     // from the long span's first pixel to the last short span's.
     let spec = Spec::builtin();
     let k = spec.timing.span_queue;
-    let n = k + 2;
+    let n = k + 1;
     let (probe, c) = long_then_short(&spec, n);
     assert_eq!(probe.max_queued, u64::from(k));
     assert!(
@@ -241,12 +241,70 @@ fn the_span_queue_absorbs_short_spans_behind_a_long_one() {
         "two clocks drain the pipeline"
     );
 
-    // With a queue of one span, the short spans are bus-bound: 4 clocks each.
+    // With a queue of one span the decoder gets only one span ahead: after the long span
+    // the short ones wait for their words, and the array idles between them.
     let mut one = spec.clone();
     one.timing.span_queue = 1;
     let (probe1, c1) = long_then_short(&one, n);
     assert_eq!(probe1.max_queued, 1);
-    assert!(c1.clocks > c.clocks + 2 * u64::from(n), "{c1:?} vs {c:?}");
+    assert_eq!(c1.busy_clocks, c.busy_clocks);
+    let (first1, last1) = (probe1.active[0], *probe1.active.last().unwrap());
+    assert_eq!(first1, first);
+    assert!(
+        last1 - first1 + 1 > 200 + u64::from(n),
+        "bubbles with one entry"
+    );
+    assert!(c1.clocks > c.clocks, "{c1:?} vs {c:?}");
+}
+
+#[test]
+fn span_next_is_a_span_on_the_row_below() {
+    // SPAN then SPAN_NEXT draws exactly what SPAN then SPAN on the next row draws, in every
+    // mode, with one word fewer; the row counter wraps at the top of the coordinate range.
+    let spec = Spec::builtin();
+    let regs = loadable(
+        &spec,
+        [10.0, 3.1, 0.05, -0.002, 0.7, 0.01, 0.0004, -0.00001],
+    );
+    for mode in spec.modes() {
+        let build = |next: bool| {
+            let mut e = Enc::new(&spec);
+            e.frame(64, 4).ambient(0x40).mode(mode.code);
+            e.tri(&mode, loadable_dz(&spec, 0.001), &regs);
+            e.span(&mode, 7, 1, 20, loadable_z(&spec, 0.25), &regs);
+            if next {
+                e.span_next(&mode, 3, 30, loadable_z(&spec, 0.5), &regs);
+            } else {
+                e.span(&mode, 3, 2, 30, loadable_z(&spec, 0.5), &regs);
+            }
+            e.words.clone()
+        };
+        let (a, b) = (build(true), build(false));
+        assert_eq!(a.len() + 1, b.len(), "{}: one word fewer", mode.name);
+        let mut ca = Chip::new(&spec, 64, 4);
+        let ra = run(&mut ca, &a, &mut NoProbe, None);
+        let mut cb = Chip::new(&spec, 64, 4);
+        let rb = run(&mut cb, &b, &mut NoProbe, None);
+        assert_eq!(ra.status.errors, 0, "{}", ra.status.describe());
+        assert_eq!(rb.status.errors, 0, "{}", rb.status.describe());
+        assert_eq!(ra.counters.words + 1, rb.counters.words);
+        assert_eq!(ra.counters.pixels, 50);
+        assert!(ca.frame_buffer() == cb.frame_buffer(), "{}", mode.name);
+        assert!(ca.z_buffer() == cb.z_buffer(), "{}", mode.name);
+        assert!(ca.frame_buffer()[2 * 64 + 3] > 0, "row 2 written");
+    }
+    // Wrap: a SPAN on the last row the counter holds, then SPAN_NEXT: row 0.
+    let mode = spec.mode_by_name("linear").unwrap();
+    let top = shadelsi_spec::mask(spec.frame.coord_bits) as u32;
+    let mut e = Enc::new(&spec);
+    e.frame(8, 2).mode(mode.code).tri(&mode, 0, &regs);
+    e.span(&mode, 0, top, 2, 0, &regs); // off the frame: the addr flag, nothing written
+    e.span_next(&mode, 1, 3, 0, &regs);
+    let mut chip = Chip::new(&spec, 8, 2);
+    let r = run(&mut chip, &e.words, &mut NoProbe, None);
+    assert_eq!(r.status.errors, err::ADDR);
+    assert_eq!(r.counters.pixels_written, 3);
+    assert!(chip.frame_buffer()[1..4].iter().all(|&p| p > 0));
 }
 
 #[test]

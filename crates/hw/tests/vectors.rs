@@ -112,6 +112,21 @@ fn cases(spec: &Spec) -> Vec<Case> {
             command: c.words,
             mem: (16, 2),
         });
+        // A SPAN_NEXT after the SPAN: the row below, x and count from its header.
+        let mut c = Enc::new(spec);
+        c.span_next(&mode, 5, 4, loadable_z(spec, 0.25), &regs);
+        let mut pre = p.words.clone();
+        Enc::new(spec)
+            .span(&mode, 3, 0, 6, loadable_z(spec, 0.5), &regs)
+            .words
+            .iter()
+            .for_each(|w| pre.push(*w));
+        out.push(Case {
+            name: format!("span_next_{mname}"),
+            prefix: pre,
+            command: c.words,
+            mem: (16, 2),
+        });
         let mut c = Enc::new(spec);
         c.tri(&mode, loadable_dz(spec, -0.01), &regs);
         out.push(Case {

@@ -289,6 +289,7 @@ pub fn chip(p: &Params) -> String {
         ("TABLE", p.op_table),
         ("TRI", p.op_tri),
         ("SPAN", p.op_span),
+        ("SPAN_NEXT", p.op_span_next),
     ] {
         sized(
             w,
@@ -552,7 +553,7 @@ pub fn chip(p: &Params) -> String {
     hdr_stall = 1'b0;
     hdr_bad_op = 1'b0;
     case (op)
-      OPC_SPAN, OPC_TRI, OPC_MODE, OPC_AMBIENT: hdr_stall = 1'b0;
+      OPC_SPAN, OPC_SPAN_NEXT, OPC_TRI, OPC_MODE, OPC_AMBIENT: hdr_stall = 1'b0;
       OPC_TABLE, OPC_FRAME: hdr_stall = ~drained;
       OPC_NOP: hdr_stall = 1'b0;
       default: hdr_bad_op = 1'b1;
@@ -562,6 +563,9 @@ pub fn chip(p: &Params) -> String {
   wire do_data; // a data word is taken (after the command schedules, below)
   assign dec_pop = do_hdr | do_data;
   wire hdr_span = do_hdr & (op == OPC_SPAN);
+  // SPAN_NEXT: x and count in the header, y one below the last SPAN's; its schedule is the
+  // SPAN schedule without the count word.
+  wire hdr_span_next = do_hdr & (op == OPC_SPAN_NEXT);
   wire hdr_tri = do_hdr & (op == OPC_TRI);
   wire hdr_mode = do_hdr & (op == OPC_MODE);
   wire hdr_ambient = do_hdr & (op == OPC_AMBIENT);
@@ -742,6 +746,9 @@ pub fn chip(p: &Params) -> String {
       if (hdr_span) begin
         dec_kind <= 1'b0;
         dec_left <= span_len;
+      end else if (hdr_span_next) begin
+        dec_kind <= 1'b0;
+        dec_left <= span_len - ONE_L;
       end else if (hdr_tri) begin
         dec_kind <= 1'b1;
         dec_left <= tri_len;
@@ -788,6 +795,11 @@ pub fn chip(p: &Params) -> String {
       if (hdr_span) begin
         pend_x <= fifo_q[COORD_W-1:0];
         pend_y <= fifo_q[2*COORD_W-1:COORD_W];
+      end
+      if (hdr_span_next) begin
+        pend_x <= fifo_q[COORD_W-1:0];
+        pend_count <= fifo_q[COORD_W+COUNT_W-1:COORD_W];
+        pend_y <= pend_y + ONE_C;
       end
       if (hdr_mode & hdr_code_ok) pend_mode <= hdr_code;
       if (hdr_ambient) pend_ambient <= fifo_q[AMB_W-1:0];"

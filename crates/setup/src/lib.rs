@@ -494,6 +494,7 @@ pub fn setup(
     let ldz = RegLoad::new(RegId { chan: 0, idx: 0 }, spec.load_dz());
     let max_span = spec.frame.max_span;
     let count_bits = spec.frame.count_bits;
+    let coord_bits = spec.frame.coord_bits;
     let keep = !opts.skip_triangles;
     // About how many words a triangle takes (one span per row it spans; longer spans than
     // max_span take more): the chunk buffers' first size.
@@ -554,6 +555,9 @@ pub fn setup(
         let mut nspans = 0;
         let mut pixels = 0u64;
         let mut reseeded = 0;
+        // The scanline of this triangle's last SPAN: a span on the row below it is sent as
+        // SPAN_NEXT (x and count in the header, one word fewer).
+        let mut last_y: Option<u32> = None;
         cov.for_each_span(scene.width, scene.height, |s: Span| {
             let mut x = s.x0;
             let mut first = true;
@@ -566,8 +570,17 @@ pub fn setup(
                 first = false;
                 let span_start = enc.len();
                 let xc = f64::from(x) + 0.5;
-                enc.header_xy(ops.span, x, s.y);
-                enc.header(0, &[(u64::from(last - x + 1), count_bits)]);
+                let count = u64::from(last - x + 1);
+                if last_y.is_some_and(|y| y + 1 == s.y) {
+                    enc.header(
+                        ops.span_next,
+                        &[(u64::from(x), coord_bits), (count, count_bits)],
+                    );
+                } else {
+                    enc.header_xy(ops.span, x, s.y);
+                    enc.header(0, &[(count, count_bits)]);
+                }
+                last_y = Some(s.y);
                 let zq = lz.quantize(ch.z.eval(xc, yc));
                 enc.value(zq, lz.width());
                 let mut vals = Vec::new();

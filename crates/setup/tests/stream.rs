@@ -81,12 +81,23 @@ fn reference_stream(spec: &Spec, scene: &ScreenScene, method: Method) -> Vec<u64
                 let ld = spec.load_of(*r);
                 e.value(ld.quantize(v), ld.carried.width);
             }
+            // SPAN, or SPAN_NEXT for a span on the row below this triangle's last span.
+            let mut last_y = None;
             for s in spans {
                 let mut x = s.x0;
                 while x <= s.x1 {
                     let last = (x + spec.frame.max_span - 1).min(s.x1);
-                    e.header_xy(ops.span, x, s.y);
-                    e.header(0, &[(u64::from(last - x + 1), spec.frame.count_bits)]);
+                    let count = (u64::from(last - x + 1), spec.frame.count_bits);
+                    if last_y == Some(s.y.wrapping_sub(1)) {
+                        e.header(
+                            ops.span_next,
+                            &[(u64::from(x), spec.frame.coord_bits), count],
+                        );
+                    } else {
+                        e.header_xy(ops.span, x, s.y);
+                        e.header(0, &[count]);
+                    }
+                    last_y = Some(s.y);
                     let lz = spec.load_z();
                     let z = ch.z.eval(f64::from(x) + 0.5, f64::from(s.y) + 0.5);
                     e.value(lz.quantize(z), lz.carried.width);

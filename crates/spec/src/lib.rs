@@ -278,6 +278,8 @@ pub struct Opcodes {
     pub table: u32,
     pub tri: u32,
     pub span: u32,
+    /// A SPAN on the scanline below the last one: x and count in the header, y = y + 1.
+    pub span_next: u32,
 }
 
 /// One entry of the mode table.
@@ -581,6 +583,7 @@ impl Spec {
             ("opcodes.table", ops.table),
             ("opcodes.tri", ops.tri),
             ("opcodes.span", ops.span),
+            ("opcodes.span_next", ops.span_next),
         ];
         for (i, (name, v)) in all.iter().enumerate() {
             if u64::from(*v) > mask(self.bus.opcode_bits) {
@@ -607,6 +610,10 @@ impl Spec {
         };
         need("frame.coord_bits", 2 * self.frame.coord_bits)?;
         need("frame.count_bits", self.frame.count_bits)?;
+        need(
+            "frame.count_bits",
+            self.frame.coord_bits + self.frame.count_bits,
+        )?;
         need(
             "output.table_addr_bits",
             self.output.table_index_bits() + self.output.table_fixed().width,
@@ -840,7 +847,7 @@ mod tests {
     fn builtin_is_valid() {
         let s = Spec::builtin();
         assert_eq!(s.modes().len(), 5);
-        assert_eq!(s.timing.span_queue, 8);
+        assert_eq!(s.timing.span_queue, 4);
         assert_eq!(s.channels.d.q(), "s11.36");
     }
 

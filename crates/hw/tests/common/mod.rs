@@ -91,6 +91,24 @@ impl<'a> Enc<'a> {
         }
         self
     }
+    /// SPAN_NEXT: header [coord_bits-1:0] x, then count; y is the last SPAN's plus one.
+    pub fn span_next(
+        &mut self,
+        mode: &Mode,
+        x: u32,
+        count: u32,
+        z: i64,
+        regs: &[i64; 8],
+    ) -> &mut Self {
+        let c = self.spec.frame.coord_bits;
+        let h = self.op(self.spec.opcodes.span_next) | u64::from(count) << c | u64::from(x);
+        self.raw(h);
+        self.load(z, self.spec.load_z());
+        for r in &mode.span_regs {
+            self.load(regs[r.flat()], self.spec.load_of(*r));
+        }
+        self
+    }
 }
 
 /// Register values as the loads can carry them: round each to its load's precision.
