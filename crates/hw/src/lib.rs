@@ -450,7 +450,40 @@ fn kernel<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u
     // The writer's counters, kept local so that the loop holds them in registers.
     let mut wc = Counters::default();
     let mut q3_loaded = false;
-    for _ in 0..k {
+    let mut left = k;
+    while left > 0 {
+        if TWO && !generic && ph == 0 && !q2.valid && left >= 2 {
+            // Both clocks of a pixel at once (the state between pixels: phase 0, the output
+            // stage's register empty). Clock 0: the writer takes the last pixel, the array's
+            // f values go to the output stage's register, channel d steps. Clock 1: the output
+            // stage combines them, channel s steps, the span unit advances.
+            if q3.valid {
+                write_pixel(mem, q3.x, y, q3.zq, q3.pix, &mut wc);
+            }
+            let (fd, fs, px, pz) = (dr[0], sr[0], x, z);
+            pixels += 1;
+            step_channel(&mut dr, D0, sh_d);
+            step_channel(&mut sr, S0, sh_s);
+            let (_, _, pix, zq) = output(cfg, table, fd, fs, pz, specular, ambient);
+            q3.valid = true;
+            q3.x = px;
+            q3.zq = zq;
+            q3.pix = pix;
+            q3_loaded = true;
+            // The output stage's register keeps the pixel's fields (not valid).
+            q2.x = px;
+            q2.z = pz;
+            q2.fd = fd;
+            q2.fs = fs;
+            step_channel(&mut dr, D1, sh_d);
+            step_channel(&mut sr, S1, sh_s);
+            x = (x + 1) & coord;
+            z = wrap_add(z, dz, sh_z);
+            count -= 1;
+            left -= 2;
+            continue;
+        }
+        left -= 1;
         if q3.valid {
             write_pixel(mem, q3.x, y, q3.zq, q3.pix, &mut wc);
         }
