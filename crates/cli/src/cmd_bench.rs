@@ -88,11 +88,22 @@ pub fn run(a: Args) -> Result<()> {
     // Traced runs to a file, on the same stream (a window of the first clocks keeps the files
     // at a sensible size; the untraced rate is measured on the same window).
     let window_clocks = clocks.min(2_000_000);
+    let mut win = Vec::new();
+    for _ in 0..runs {
+        let (t, (_, r)) = time(|| simulate(&spec, &stress, &s, &mut NoProbe, Some(window_clocks)));
+        win.push(r.counters.clocks as f64 / t);
+    }
+    let window_cps = median(win);
     let dir = tempfile::tempdir()?;
     let traced = |format: Format| -> Result<f64> {
         let mut v = Vec::new();
         for _ in 0..runs.min(3) {
             let path = dir.path().join(format!("bench.{}", format.extension()));
+            // Each run writes a new file, as a user's trace does: truncating the last run's
+            // file instead makes the kernel write it back during this run.
+            if path.exists() {
+                std::fs::remove_file(&path)?;
+            }
             let f = std::io::BufWriter::new(std::fs::File::create(&path)?);
             let t0 = Instant::now();
             let chip = shadelsi_hw::Chip::new(&spec, stress.width, stress.height);
@@ -107,12 +118,6 @@ pub fn run(a: Args) -> Result<()> {
     };
     let csv_cps = traced(Format::Csv)?;
     let vcd_cps = traced(Format::Vcd)?;
-    let mut win = Vec::new();
-    for _ in 0..runs {
-        let (t, (_, r)) = time(|| simulate(&spec, &stress, &s, &mut NoProbe, Some(window_clocks)));
-        win.push(r.counters.clocks as f64 / t);
-    }
-    let window_cps = median(win);
 
     // Reference renderer throughput (exact Phong).
     let mut refp = Vec::new();

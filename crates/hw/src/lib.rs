@@ -605,7 +605,9 @@ pub struct Chip {
     status: Status,
     comb: Comb,
     signals: Vec<Signal>,
-    snap: Vec<u64>,
+    /// Masks of the registers' widths, for the snapshot.
+    reg_masks: [u64; NREGS],
+    z_mask: u64,
 }
 
 impl Chip {
@@ -668,7 +670,6 @@ impl Chip {
         let o = &spec.output;
         let t = o.table_addr_bits;
         let signals = signals::build(spec);
-        let n = signals.len();
         Chip {
             cfg: Cfg {
                 cmodes,
@@ -738,7 +739,8 @@ impl Chip {
             counters: Counters::default(),
             status: Status::default(),
             comb: Comb::default(),
-            snap: vec![0; n],
+            reg_masks: std::array::from_fn(|i| mask(spec.channel(RegId::from_flat(i).chan).width)),
+            z_mask: mask(spec.depth.width),
             signals,
             modes,
             spec: spec.clone(),
@@ -809,22 +811,21 @@ impl Chip {
             return self.step_inner(bus);
         }
         let clock = self.counters.clocks;
-        let mut snap = std::mem::take(&mut self.snap);
+        let mut snap = [0u64; signals::NSIG];
         signals::capture_state(self, &mut snap);
         let accepted = self.step_inner(bus);
         signals::capture_comb(self, &mut snap);
         probe.clock(clock, &snap);
-        self.snap = snap;
         accepted
     }
 
     /// The current snapshot: registered state now, and the combinational values of the last
     /// clock stepped.
     pub fn snapshot(&self) -> Vec<u64> {
-        let mut v = vec![0; self.signals.len()];
+        let mut v = [0u64; signals::NSIG];
         signals::capture_state(self, &mut v);
         signals::capture_comb(self, &mut v);
-        v
+        v.to_vec()
     }
 
     #[inline(always)]

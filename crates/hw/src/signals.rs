@@ -2,7 +2,7 @@
 //! spec) and the code that fills it from the chip's state.
 
 use crate::{err, words_left_bits, Chip, Dec, NREGS};
-use shadelsi_spec::{mask, RegId, Spec};
+use shadelsi_spec::{RegId, Spec};
 
 /// One signal of the snapshot.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -118,10 +118,13 @@ pub(crate) fn build(spec: &Spec) -> Vec<Signal> {
     v
 }
 
+/// Signals in a snapshot.
+pub(crate) const NSIG: usize = SignalId::Count as usize;
+
 /// Registered state at the start of the clock.
-pub(crate) fn capture_state(chip: &Chip, out: &mut [u64]) {
+#[inline(always)]
+pub(crate) fn capture_state(chip: &Chip, out: &mut [u64; NSIG]) {
     use SignalId as S;
-    let m = |v: i64, w: u32| (v as u64) & mask(w);
     out[S::FifoLevel as usize] = chip.fifo_len as u64;
     let (busy, left) = match chip.dec {
         Dec::Idle => (0, 0),
@@ -135,14 +138,13 @@ pub(crate) fn capture_state(chip: &Chip, out: &mut [u64]) {
     out[S::ArrayMode as usize] = chip.p.act.mode as u64;
     out[S::ArrayPhase as usize] = chip.p.phase as u64;
     for i in 0..NREGS {
-        out[S::ArrayReg0 as usize + i] = m(chip.p.act.regs[i], 64 - chip.cfg.reg_sh[i]);
+        out[S::ArrayReg0 as usize + i] = chip.p.act.regs[i] as u64 & chip.reg_masks[i];
     }
-    let zw = 64 - chip.cfg.z_sh;
     out[S::SpanX as usize] = chip.p.act.x as u64;
     out[S::SpanY as usize] = chip.p.act.y as u64;
     out[S::SpanCount as usize] = chip.p.act.count as u64;
-    out[S::SpanZ as usize] = m(chip.p.act.z, zw);
-    out[S::SpanDz as usize] = m(chip.p.act.dz, zw);
+    out[S::SpanZ as usize] = chip.p.act.z as u64 & chip.z_mask;
+    out[S::SpanDz as usize] = chip.p.act.dz as u64 & chip.z_mask;
     let s2 = &chip.p.s2;
     out[S::OutValid as usize] = s2.valid as u64;
     out[S::OutX as usize] = s2.x as u64;
@@ -156,7 +158,8 @@ pub(crate) fn capture_state(chip: &Chip, out: &mut [u64]) {
 }
 
 /// Inputs and combinational outputs of the clock just stepped.
-pub(crate) fn capture_comb(chip: &Chip, out: &mut [u64]) {
+#[inline(always)]
+pub(crate) fn capture_comb(chip: &Chip, out: &mut [u64; NSIG]) {
     use SignalId as S;
     let c = &chip.comb;
     out[S::BusValid as usize] = c.bus.valid as u64;

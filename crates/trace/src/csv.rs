@@ -1,17 +1,62 @@
 //! The CSV sink.
 
-use crate::num::{push_u64, push_value};
-use crate::out::Out;
+use crate::fields::Fields;
+use crate::num::{write_u64, Dst, MAX_DEC};
+use crate::out::{append, Chunk, Pipe, Record, Records};
 use crate::{ClockRange, TraceError, Window};
 use shadelsi_hw::{Probe, Signal};
 use std::io::{self, Write};
 
 /// Writes a header row `clock,<signal names...>` and then one row per clock in the window.
 pub struct CsvSink<W: Write> {
-    out: Out<W>,
+    pipe: Pipe<W, CsvRecords>,
     clocks: ClockRange,
-    /// (index into the snapshot, width, signed) of each column.
-    cols: Vec<(usize, u32, bool)>,
+}
+
+/// The text of a CSV trace.
+#[derive(Clone)]
+struct CsvRecords {
+    /// The header row.
+    header: Vec<u8>,
+    /// The columns after `clock`, each `,<value>`.
+    fields: Fields,
+    /// The most bytes a row takes: the clock, the fields and the line break.
+    room: usize,
+}
+
+impl Record for CsvRecords {
+    fn room(&self) -> usize {
+        self.room
+    }
+
+    #[inline(always)]
+    fn write<D: Dst + ?Sized>(&mut self, buf: &mut D, clock: u64, values: &[u64]) -> usize {
+        let pos = write_u64(buf, 0, clock);
+        let pos = self.fields.write(values, buf, pos, |_, _, pos| pos);
+        buf.put(pos, b"\n");
+        pos + 1
+    }
+}
+
+impl Records for CsvRecords {
+    const MONOTONIC: bool = false;
+
+    fn start(&mut self, out: &mut Chunk) {
+        out.put(&self.header);
+    }
+
+    fn format(
+        &mut self,
+        clocks: &[u64],
+        values: &[u64],
+        width: usize,
+        _: Option<&[u64]>,
+        out: &mut Chunk,
+    ) {
+        append(self, out, clocks, values, width);
+    }
+
+    fn end(&mut self, _: Option<u64>, _: &mut Chunk) {}
 }
 
 /// Append a CSV field, quoted when it holds a comma, a quote or a line break.
@@ -35,21 +80,21 @@ impl<W: Write> CsvSink<W> {
     pub fn new(out: W, signals: &[Signal], window: &Window) -> Result<CsvSink<W>, TraceError> {
         let sel = window.select(signals)?;
         crate::window::check_columns(signals, &sel)?;
-        let mut out = Out::new(out);
-        out.line.extend_from_slice(b"clock");
+        let fields = Fields::new(signals, &sel, b",");
+        let mut header = b"clock".to_vec();
         for &i in &sel {
-            out.line.push(b',');
-            push_field(&mut out.line, &signals[i].name);
+            header.push(b',');
+            push_field(&mut header, &signals[i].name);
         }
-        out.line.push(b'\n');
-        out.emit();
+        header.push(b'\n');
+        let records = CsvRecords {
+            header,
+            room: MAX_DEC + fields.room() + 1,
+            fields,
+        };
         Ok(CsvSink {
-            out,
+            pipe: Pipe::new(out, records, sel),
             clocks: window.clocks,
-            cols: sel
-                .iter()
-                .map(|&i| (i, signals[i].width, signals[i].signed))
-                .collect(),
         })
     }
 
@@ -64,23 +109,16 @@ impl<W: Write> CsvSink<W> {
 
     /// Flush and return the writer, or the first write error.
     pub fn finish(self) -> io::Result<W> {
-        self.out.finish()
+        self.pipe.finish()
     }
 }
 
 impl<W: Write> Probe for CsvSink<W> {
     #[inline]
     fn clock(&mut self, clock: u64, values: &[u64]) {
-        if !self.clocks.contains(clock) || self.out.failed() {
+        if !self.clocks.contains(clock) || self.pipe.failed() {
             return;
         }
-        let line = &mut self.out.line;
-        push_u64(line, clock);
-        for &(i, w, s) in &self.cols {
-            line.push(b',');
-            push_value(line, values[i], w, s);
-        }
-        line.push(b'\n');
-        self.out.emit();
+        self.pipe.push(clock, values);
     }
 }

@@ -3,8 +3,11 @@
 //!
 //! Every writer is a [`shadelsi_hw::Probe`]: hand it to [`shadelsi_hw::run`] (or
 //! [`shadelsi_hw::Chip::step_probed`]) and it writes one record per clock to any
-//! [`std::io::Write`], through a buffer and with no per-clock allocation, so memory stays flat
-//! however long the run. A [`Window`] limits a trace to a clock range and to a set of signals.
+//! [`std::io::Write`], with no per-clock allocation, so memory stays flat however long the run.
+//! The snapshots are batched; a full batch is formatted on a worker thread the sink starts
+//! (while the model runs on) and its text is written to the writer, in order, on the calling
+//! thread, in large writes. A [`Window`] limits a trace to a clock range and to a set of
+//! signals.
 //!
 //! - [`CsvSink`]: a header row `clock,<signal names...>`, then one row per clock.
 //! - [`JsonlSink`]: one JSON object per clock, `{"clock":N,"bus.valid":1,...}`.
@@ -29,6 +32,7 @@ use std::str::FromStr;
 
 mod csv;
 mod diff;
+mod fields;
 mod jsonl;
 mod num;
 mod out;

@@ -1,25 +1,240 @@
-//! The buffered writer the sinks share: a reused line buffer, and the first write error kept for
+//! The pipeline the sinks share. Each clock's selected values are copied into a batch; a full
+//! batch is formatted into text on a worker thread while the model runs on (or, while the
+//! worker is behind, on the calling thread), and the calling thread writes the texts to the
+//! writer in order, so the writer need not be `Send`. The first write error is kept for
 //! `finish` (a probe cannot return errors).
+//!
+//! Memory stays bounded: at most [`IN_FLIGHT`] batches (about [`BATCH_BYTES`] of values each,
+//! and their text) are on their way, and the calling thread waits for the worker beyond that.
+//! A trace shorter than one batch, or one whose worker thread cannot be started, is formatted
+//! on the calling thread alone.
 
-use std::io::{self, BufWriter, Write};
+use crate::num::{Dst, Row, PIECE, ROW};
+use std::collections::VecDeque;
+use std::io::{self, Write};
+use std::mem;
+use std::sync::mpsc::{self, Receiver, SyncSender};
+use std::thread::{self, JoinHandle};
 
-/// Bytes buffered before a write reaches the underlying writer.
-const CAPACITY: usize = 1 << 16;
+/// Bytes of values in a full batch.
+const BATCH_BYTES: usize = 1 << 20;
 
-pub(crate) struct Out<W: Write> {
-    w: BufWriter<W>,
-    /// The record being built; reused, never shrunk.
-    pub(crate) line: Vec<u8>,
-    error: Option<io::Error>,
+/// A growable output buffer written in place: `buf` is all initialised, `buf[..pos]` is output.
+#[derive(Default)]
+pub(crate) struct Chunk {
+    pub(crate) buf: Vec<u8>,
+    pub(crate) pos: usize,
 }
 
-impl<W: Write> Out<W> {
-    pub(crate) fn new(w: W) -> Out<W> {
-        Out {
-            w: BufWriter::with_capacity(CAPACITY, w),
-            line: Vec::with_capacity(256),
-            error: None,
+impl Chunk {
+    /// Make `buf[pos..]` at least `n` bytes long.
+    #[inline]
+    pub(crate) fn reserve(&mut self, n: usize) {
+        if self.pos + n > self.buf.len() {
+            self.grow(n);
         }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn grow(&mut self, n: usize) {
+        let len = (self.pos + n).max(2 * self.buf.len());
+        self.buf.resize(len, 0);
+    }
+
+    /// Append `bytes`.
+    pub(crate) fn put(&mut self, bytes: &[u8]) {
+        self.reserve(bytes.len());
+        self.buf[self.pos..self.pos + bytes.len()].copy_from_slice(bytes);
+        self.pos += bytes.len();
+    }
+
+    pub(crate) fn bytes(&self) -> &[u8] {
+        &self.buf[..self.pos]
+    }
+}
+
+/// The text of a trace format: records from snapshots, and what comes before and after them.
+///
+/// Batches are not all formatted by the same formatter: the calling thread formats a batch
+/// itself (with its own clone) while the worker is behind. So the text of a batch may depend
+/// only on its clocks and values and on the values of the record before it.
+pub(crate) trait Records: Clone + Send + 'static {
+    /// True when a clock not after the last one is dropped (not formatted).
+    const MONOTONIC: bool;
+    /// Append what precedes the first record.
+    fn start(&mut self, out: &mut Chunk);
+    /// Append the records of `clocks`, whose values (`width` selected signals each, in order)
+    /// are `values`, to `out`; `prev` holds the values of the record before them, `None`
+    /// before the first record.
+    fn format(
+        &mut self,
+        clocks: &[u64],
+        values: &[u64],
+        width: usize,
+        prev: Option<&[u64]>,
+        out: &mut Chunk,
+    );
+    /// Append what follows the last record; `last` is the last clock formatted, if any.
+    fn end(&mut self, last: Option<u64>, out: &mut Chunk);
+}
+
+/// One record per clock, written from position 0 of a [`Dst`].
+pub(crate) trait Record {
+    /// The most bytes a record takes, its scratch included.
+    fn room(&self) -> usize;
+    /// Write the record of `clock` with `values` (the selected signals, in order) from position
+    /// 0 of `buf` (which holds [`Record::room`] bytes) and return its length.
+    fn write<D: Dst + ?Sized>(&mut self, buf: &mut D, clock: u64, values: &[u64]) -> usize;
+}
+
+/// Append the records of `clocks` (with `width` values each from `values`) to `out`. Records
+/// that fit a [`Row`] are written there, with no range checks.
+#[inline(always)]
+pub(crate) fn append<R: Record>(
+    r: &mut R,
+    out: &mut Chunk,
+    clocks: &[u64],
+    values: &[u64],
+    width: usize,
+) {
+    let room = r.room();
+    for (clock, values) in rows(clocks, values, width) {
+        let pos = out.pos;
+        if room <= ROW {
+            out.reserve(ROW + PIECE);
+            if let Some(row) = out
+                .buf
+                .get_mut(pos..pos + ROW + PIECE)
+                .and_then(|s| <&mut [u8; ROW + PIECE]>::try_from(s).ok())
+            {
+                out.pos += r.write(&mut Row::new(row), clock, values);
+                continue;
+            }
+        }
+        out.reserve(room);
+        out.pos += r.write(&mut out.buf[pos..], clock, values);
+    }
+}
+
+/// The clocks of a batch with their values (`width` each).
+#[inline]
+fn rows<'a>(
+    clocks: &'a [u64],
+    values: &'a [u64],
+    width: usize,
+) -> impl Iterator<Item = (u64, &'a [u64])> + 'a {
+    clocks
+        .iter()
+        .enumerate()
+        .map(move |(k, &c)| (c, &values[k * width..(k + 1) * width]))
+}
+
+/// Clocks and their values, and the text they were formatted to.
+#[derive(Default)]
+struct Job {
+    clocks: Vec<u64>,
+    values: Vec<u64>,
+    /// The values of the record before the batch (empty before the first record).
+    prev: Vec<u64>,
+    first: bool,
+    out: Chunk,
+}
+
+impl Job {
+    fn format<F: Records>(&mut self, fmt: &mut F, width: usize) {
+        let prev = if self.first {
+            None
+        } else {
+            Some(&self.prev[..])
+        };
+        fmt.format(&self.clocks, &self.values, width, prev, &mut self.out);
+    }
+}
+
+/// A batch handed on, in the order its text is to be written.
+enum Slot {
+    /// Being formatted by the worker; its text comes back on `done`, in order.
+    Worker,
+    /// Formatted here.
+    Here(Job),
+}
+
+/// The formatting thread: batches go over on `jobs`, and come back with their text on `done`.
+struct Worker {
+    jobs: SyncSender<Job>,
+    done: Receiver<Job>,
+    handle: JoinHandle<()>,
+}
+
+/// Batches the worker holds at most (one being formatted, the others waiting): enough that it
+/// does not run dry while this thread formats a batch itself.
+const WORKER_JOBS: usize = 3;
+/// Batches handed on whose text is not written yet, at most.
+const IN_FLIGHT: usize = 5;
+
+/// Batches snapshots, has them formatted by `F` (on a worker thread once a batch fills, or
+/// here while the worker is behind), and writes the text to `W` in order.
+pub(crate) struct Pipe<W: Write, F: Records> {
+    /// `None` once `finish` has taken it.
+    w: Option<W>,
+    error: Option<io::Error>,
+    /// The formatter of this thread.
+    fmt: F,
+    worker: Option<Worker>,
+    /// False once a worker could not be started: every batch is then formatted here.
+    spawn: bool,
+    /// True once the text before the first record is written.
+    started: bool,
+    /// The batch being filled.
+    batch: Job,
+    /// Batches handed on, oldest first, and how many of them the worker has.
+    slots: VecDeque<Slot>,
+    at_worker: usize,
+    /// Jobs done with, for reuse.
+    spare: Vec<Job>,
+    /// The last clock taken, and whether any record was handed on before the batch.
+    last: Option<u64>,
+    shipped: bool,
+    /// The values of the last record handed on.
+    prev: Vec<u64>,
+    /// Indices into the snapshot of the selected signals.
+    sel: Vec<usize>,
+    /// True when `sel` is `0..sel.len()`.
+    identity: bool,
+    /// Clocks in a full batch.
+    cap: usize,
+}
+
+impl<W: Write, F: Records> Pipe<W, F> {
+    pub(crate) fn new(w: W, fmt: F, sel: Vec<usize>) -> Pipe<W, F> {
+        let cap = (BATCH_BYTES / (8 * (sel.len() + 1))).clamp(64, 1 << 16);
+        Pipe {
+            w: Some(w),
+            error: None,
+            fmt,
+            worker: None,
+            spawn: true,
+            started: false,
+            batch: Job::default(),
+            slots: VecDeque::new(),
+            at_worker: 0,
+            spare: Vec::new(),
+            last: None,
+            shipped: false,
+            prev: Vec::new(),
+            identity: sel.iter().enumerate().all(|(k, &i)| k == i),
+            sel,
+            cap,
+        }
+    }
+
+    /// The formatter, before anything is formatted (for settings).
+    pub(crate) fn formatter(&mut self) -> Option<&mut F> {
+        if self.started {
+            return None;
+        }
+        Some(&mut self.fmt)
     }
 
     /// True once a write has failed; the sink then writes nothing more.
@@ -28,23 +243,224 @@ impl<W: Write> Out<W> {
         self.error.is_some()
     }
 
-    /// Write the line buffer and clear it.
+    /// Add the snapshot `values` of `clock`.
     #[inline]
-    pub(crate) fn emit(&mut self) {
+    pub(crate) fn push(&mut self, clock: u64, values: &[u64]) {
+        if F::MONOTONIC && self.last.is_some_and(|l| clock <= l) {
+            return;
+        }
+        self.last = Some(clock);
+        let b = &mut self.batch;
+        if b.clocks.is_empty() {
+            b.clocks.reserve(self.cap);
+            b.values.reserve(self.cap * self.sel.len());
+        }
+        b.clocks.push(clock);
+        if self.identity {
+            b.values.extend_from_slice(&values[..self.sel.len()]);
+        } else {
+            b.values.extend(self.sel.iter().map(|&i| values[i]));
+        }
+        if b.clocks.len() >= self.cap {
+            self.ship();
+        }
+    }
+
+    /// Write the text before the first record, once.
+    fn start(&mut self) {
+        if self.started {
+            return;
+        }
+        self.started = true;
+        let mut out = Chunk::default();
+        self.fmt.start(&mut out);
+        self.write(out.bytes());
+    }
+
+    /// Hand the batch on (to the worker if it has room, else formatted here), and write the
+    /// text of the batches done.
+    #[cold]
+    #[inline(never)]
+    fn ship(&mut self) {
+        let next = self.spare.pop().unwrap_or_default();
+        let mut job = mem::replace(&mut self.batch, next);
+        if self.error.is_some() || job.clocks.is_empty() {
+            self.recycle(job);
+            return;
+        }
+        self.start();
+        let width = self.sel.len();
+        job.first = !self.shipped;
+        job.prev.clear();
+        job.prev.extend_from_slice(&self.prev);
+        self.shipped = true;
+        self.prev.clear();
+        self.prev
+            .extend_from_slice(&job.values[job.values.len() - width..]);
+        if self.worker.is_none() && self.spawn {
+            self.start_worker();
+        }
+        let mut job = Some(job);
+        if let Some(wk) = self
+            .worker
+            .as_ref()
+            .filter(|_| self.at_worker < WORKER_JOBS)
+        {
+            if let Some(j) = job.take() {
+                match wk.jobs.send(j) {
+                    Ok(()) => {
+                        self.slots.push_back(Slot::Worker);
+                        self.at_worker += 1;
+                    }
+                    Err(mpsc::SendError(j)) => job = Some(j),
+                }
+            }
+        }
+        if let Some(mut j) = job {
+            j.format(&mut self.fmt, width);
+            self.slots.push_back(Slot::Here(j));
+        }
+        self.drain(IN_FLIGHT);
+    }
+
+    /// Write the text of the batches done, oldest first, until at most `keep` are in flight
+    /// (waiting for the worker when that needs it).
+    fn drain(&mut self, keep: usize) {
+        while let Some(slot) = self.slots.pop_front() {
+            let wait = self.slots.len() >= keep;
+            match slot {
+                Slot::Here(job) => self.write_job(job),
+                Slot::Worker => {
+                    let got = match &self.worker {
+                        Some(wk) if wait => wk.done.recv().ok(),
+                        Some(wk) => wk.done.try_recv().ok(),
+                        None => None,
+                    };
+                    match got {
+                        Some(job) => {
+                            self.at_worker -= 1;
+                            self.write_job(job);
+                        }
+                        None if wait => {
+                            // The worker is gone with the batch: nothing more can be written
+                            // in order.
+                            self.at_worker -= 1;
+                            self.lost_worker();
+                        }
+                        None => {
+                            self.slots.push_front(Slot::Worker);
+                            return;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    fn start_worker(&mut self) {
+        let (jobs, job_rx) = mpsc::sync_channel::<Job>(WORKER_JOBS);
+        let (done_tx, done) = mpsc::channel::<Job>();
+        let mut fmt = self.fmt.clone();
+        let width = self.sel.len();
+        let spawned = thread::Builder::new()
+            .name("shadelsi-trace".to_string())
+            .spawn(move || {
+                while let Ok(mut job) = job_rx.recv() {
+                    job.format(&mut fmt, width);
+                    if done_tx.send(job).is_err() {
+                        break;
+                    }
+                }
+            });
+        match spawned {
+            Ok(handle) => self.worker = Some(Worker { jobs, done, handle }),
+            // No thread: format here from now on.
+            Err(_) => self.spawn = false,
+        }
+    }
+
+    fn lost_worker(&mut self) {
         if self.error.is_none() {
-            if let Err(e) = self.w.write_all(&self.line) {
+            self.error = Some(io::Error::other("the trace formatting thread stopped"));
+        }
+    }
+
+    /// Write the text of `job` and keep the job for reuse.
+    fn write_job(&mut self, job: Job) {
+        self.write(job.out.bytes());
+        self.recycle(job);
+    }
+
+    fn recycle(&mut self, mut job: Job) {
+        job.clocks.clear();
+        job.values.clear();
+        job.out.pos = 0;
+        self.spare.push(job);
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        if self.error.is_some() || bytes.is_empty() {
+            return;
+        }
+        if let Some(w) = self.w.as_mut() {
+            if let Err(e) = w.write_all(bytes) {
                 self.error = Some(e);
             }
         }
-        self.line.clear();
     }
 
-    /// Flush and return the writer, or the first error.
+    /// Stop the worker (after it has formatted what it holds).
+    fn stop_worker(&mut self) {
+        if let Some(wk) = self.worker.take() {
+            drop(wk.jobs);
+            for job in wk.done.iter() {
+                self.at_worker = self.at_worker.saturating_sub(1);
+                self.recycle(job);
+            }
+            if wk.handle.join().is_err() {
+                self.lost_worker();
+            }
+        }
+    }
+
+    /// Format and write everything still pending and the end of the trace; stop the worker.
+    fn close(&mut self) {
+        self.ship();
+        self.drain(0);
+        self.stop_worker();
+        if self.error.is_some() {
+            return;
+        }
+        self.start();
+        let mut end = self.spare.pop().unwrap_or_default().out;
+        end.pos = 0;
+        self.fmt.end(self.last, &mut end);
+        self.write(end.bytes());
+    }
+
+    /// Write what is pending and return the writer, or the first error.
     pub(crate) fn finish(mut self) -> io::Result<W> {
-        self.emit();
-        if let Some(e) = self.error {
+        self.close();
+        if let Some(e) = self.error.take() {
             return Err(e);
         }
-        self.w.into_inner().map_err(|e| e.into_error())
+        self.w
+            .take()
+            .ok_or_else(|| io::Error::other("the trace writer was already taken"))
+    }
+}
+
+impl<W: Write, F: Records> Drop for Pipe<W, F> {
+    /// A sink dropped without `finish` still writes what it holds (as a `BufWriter` does);
+    /// errors are ignored there. While unwinding from a panic only the worker is stopped.
+    fn drop(&mut self) {
+        if self.w.is_none() {
+            return;
+        }
+        if thread::panicking() {
+            self.stop_worker();
+            return;
+        }
+        self.close();
     }
 }

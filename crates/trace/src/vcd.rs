@@ -1,8 +1,8 @@
 //! The VCD sink (IEEE 1364-2005 section 18, four-state value change dump; the chip only ever
 //! dumps 0 and 1).
 
-use crate::num::{format_vcd_vector, push_u64};
-use crate::out::Out;
+use crate::num::{write_bits, write_u64, Dst, MAX_BITS, MAX_DEC};
+use crate::out::{append, Chunk, Pipe, Record, Records};
 use crate::{ClockRange, TraceError, Window};
 use shadelsi_hw::{Probe, Signal};
 use shadelsi_spec::mask;
@@ -72,12 +72,81 @@ pub fn vcd_id(mut n: usize) -> String {
 /// One dumped signal.
 #[derive(Debug, Clone, Copy)]
 struct Col {
-    /// Index into the snapshot.
-    idx: usize,
     width: u32,
     /// The identifier code, as `ids[id.0..id.1]`.
     id: (usize, usize),
 }
+
+/// How a dumped signal is written when it changes.
+#[derive(Debug, Clone, Copy)]
+struct Dump {
+    /// The signal's bits.
+    mask: u64,
+    /// A vector (`b<digits> <id>`) rather than a scalar (`<digit><id>`).
+    vector: bool,
+    /// The text after the value: ` <id>` (vectors) or `<id>`, and the line break.
+    suffix: [u8; SUFFIX],
+    suffix_len: usize,
+    /// The value last dumped.
+    prev: u64,
+}
+
+/// The dumped signals.
+#[derive(Clone)]
+struct Dumps {
+    list: Vec<Dump>,
+}
+
+impl Dumps {
+    /// Write the values of `values` (one per dump, in order) that differ from those last
+    /// dumped (`all`: every value) at `buf[pos..]`, remembering them; return the position
+    /// after them.
+    #[inline]
+    fn changes<D: Dst + ?Sized>(
+        &mut self,
+        values: &[u64],
+        all: bool,
+        buf: &mut D,
+        mut pos: usize,
+    ) -> usize {
+        debug_assert_eq!(values.len(), self.list.len());
+        if all {
+            // Make every value differ from the one last dumped, so that each is dumped now.
+            for (d, &v) in self.list.iter_mut().zip(values) {
+                d.prev = !v;
+            }
+        }
+        for (d, &v) in self.list.iter_mut().zip(values) {
+            if v != d.prev {
+                pos = Self::change(d, v, buf, pos);
+            }
+        }
+        pos
+    }
+
+    /// Write the change of `d` to `v` at `buf[pos..]` and return the position after it.
+    #[inline(always)]
+    fn change<D: Dst + ?Sized>(d: &mut Dump, v: u64, buf: &mut D, mut pos: usize) -> usize {
+        d.prev = v;
+        if d.vector {
+            buf.put(pos, b"b");
+            pos = write_bits(buf, pos + 1, v & d.mask);
+        } else {
+            buf.put(pos, &[b'0' + (v & 1) as u8]);
+            pos += 1;
+        }
+        buf.put(pos, &d.suffix);
+        pos + d.suffix_len
+    }
+}
+
+/// Room for a dump's suffix: a space, an identifier code (at most 10 characters for any
+/// `usize` index) and the line break.
+const SUFFIX: usize = 16;
+
+/// `$dumpvars` and `$end` around the first clock's values, each with its line break.
+const DUMPVARS: &[u8; 10] = b"$dumpvars\n";
+const END: &[u8; 5] = b"$end\n";
 
 /// A scope of the `$scope` tree: its items in first-appearance order.
 #[derive(Default)]
@@ -197,20 +266,125 @@ fn utc_date(secs: u64) -> String {
 /// window is a full `$dumpvars`; later clocks write changes only. The dump ends with the
 /// timestamp of the end of the last clock.
 pub struct VcdSink<W: Write> {
-    out: Out<W>,
+    pipe: Pipe<W, VcdRecords>,
     clocks: ClockRange,
     ts: VcdTimescale,
-    cols: Vec<Col>,
-    /// The identifier codes; `clk` is `ids[..1]`.
-    ids: String,
+}
+
+/// The text of a value change dump.
+#[derive(Clone)]
+struct VcdRecords {
+    ts: VcdTimescale,
     /// The definitions section, from `$scope` to `$enddefinitions $end`.
     defs: String,
     date: Option<String>,
-    header_written: bool,
-    /// The values last dumped, by column.
-    prev: Vec<u64>,
-    /// The last clock dumped.
-    last: Option<u64>,
+    /// The signals dumped, with the values last dumped.
+    dumps: Dumps,
+    /// True for the first clock of the dump (written with `$dumpvars`).
+    first: bool,
+    /// The first clock of the window (the end of a dump of no clock).
+    start: u64,
+    /// The most bytes a clock takes.
+    room: usize,
+}
+
+impl VcdRecords {
+    fn header(&mut self, out: &mut Chunk) {
+        let date = self.date.take().unwrap_or_else(now_utc);
+        out.put(b"$date\n  ");
+        out.put(date.as_bytes());
+        out.put(b"\n$end\n$version\n  shadelsi ");
+        out.put(env!("CARGO_PKG_VERSION").as_bytes());
+        out.put(b" (");
+        out.put(env!("CARGO_PKG_NAME").as_bytes());
+        out.put(b")");
+        out.put(b"\n$end\n$timescale ");
+        out.put(self.ts.to_string().as_bytes());
+        out.put(b" $end\n");
+        out.put(self.defs.as_bytes());
+    }
+
+    /// Write `#<t>` and a line break at `pos` (`buf` must hold `MAX_DEC + 2` bytes from it);
+    /// return the position after it.
+    #[inline(always)]
+    fn time<D: Dst + ?Sized>(buf: &mut D, pos: usize, t: u64) -> usize {
+        buf.put(pos, b"#");
+        let pos = write_u64(buf, pos + 1, t);
+        buf.put(pos, b"\n");
+        pos + 1
+    }
+}
+
+impl Record for VcdRecords {
+    fn room(&self) -> usize {
+        self.room
+    }
+
+    /// Dump the clock `clock` with `values` (the pipe drops clocks not after the last).
+    #[inline(always)]
+    fn write<D: Dst + ?Sized>(&mut self, buf: &mut D, clock: u64, values: &[u64]) -> usize {
+        let first = std::mem::take(&mut self.first);
+        let tpc = self.ts.ticks_per_clock;
+        let rise = clock.saturating_mul(tpc);
+        let mut pos = Self::time(buf, 0, rise);
+        if first {
+            buf.put(pos, DUMPVARS);
+            pos += DUMPVARS.len();
+        }
+        buf.put(pos, b"1!\n");
+        pos = self.dumps.changes(values, first, buf, pos + 3);
+        if first {
+            buf.put(pos, END);
+            pos += END.len();
+        }
+        pos = Self::time(buf, pos, rise.saturating_add(tpc / 2));
+        buf.put(pos, b"0!\n");
+        pos + 3
+    }
+}
+
+impl Records for VcdRecords {
+    const MONOTONIC: bool = true;
+
+    /// The header: written before the first clock, or at the end of a dump of no clock.
+    fn start(&mut self, out: &mut Chunk) {
+        self.header(out);
+    }
+
+    fn format(
+        &mut self,
+        clocks: &[u64],
+        values: &[u64],
+        width: usize,
+        prev: Option<&[u64]>,
+        out: &mut Chunk,
+    ) {
+        match prev {
+            Some(prev) => {
+                self.first = false;
+                for (d, &v) in self.dumps.list.iter_mut().zip(prev) {
+                    d.prev = v;
+                }
+            }
+            None => self.first = true,
+        }
+        append(self, out, clocks, values, width);
+    }
+
+    /// The final timestamp: the end of the last clock.
+    fn end(&mut self, last: Option<u64>, out: &mut Chunk) {
+        let end = match last {
+            Some(c) => c.saturating_add(1),
+            None => self.start,
+        };
+        out.reserve(MAX_DEC + 2);
+        let pos = out.pos;
+        out.pos = Self::time(
+            &mut out.buf[..],
+            pos,
+            end.saturating_mul(self.ts.ticks_per_clock),
+        );
+    }
 }
 
 impl<W: Write> VcdSink<W> {
@@ -235,7 +409,6 @@ impl<W: Write> VcdSink<W> {
             let start = ids.len();
             ids.push_str(&vcd_id(k + 1));
             cols.push(Col {
-                idx: i,
                 width: s.width.clamp(1, 64),
                 id: (start, ids.len()),
             });
@@ -257,17 +430,48 @@ impl<W: Write> VcdSink<W> {
         let mut defs = String::new();
         root.write(&mut defs, &cols, &ids, 0);
         defs.push_str("$enddefinitions $end\n");
-        Ok(VcdSink {
-            out: Out::new(out),
-            clocks: window.clocks,
+        let mut dumps = Vec::with_capacity(cols.len());
+        for c in &cols {
+            let id = &ids.as_bytes()[c.id.0..c.id.1];
+            let vector = c.width > 1;
+            let mut text = Vec::with_capacity(SUFFIX);
+            if vector {
+                text.push(b' ');
+            }
+            text.extend_from_slice(id);
+            text.push(b'\n');
+            let mut suffix = [0; SUFFIX];
+            suffix
+                .get_mut(..text.len())
+                .ok_or_else(|| TraceError::Config("too many signals for VCD ids".to_string()))?
+                .copy_from_slice(&text);
+            dumps.push(Dump {
+                mask: mask(c.width),
+                vector,
+                suffix,
+                suffix_len: text.len(),
+                prev: 0,
+            });
+        }
+        // Two timestamps with `1!`/`0!`, `$dumpvars` and `$end`, and every signal's change
+        // (a `b`, the digits with their scratch, the suffix).
+        let room = 2 * (1 + MAX_DEC + 4)
+            + DUMPVARS.len()
+            + END.len()
+            + dumps.len() * (1 + MAX_BITS + SUFFIX);
+        let records = VcdRecords {
             ts,
-            prev: vec![0; cols.len()],
-            cols,
-            ids,
             defs,
             date: None,
-            header_written: false,
-            last: None,
+            first: true,
+            dumps: Dumps { list: dumps },
+            start: window.clocks.start,
+            room,
+        };
+        Ok(VcdSink {
+            pipe: Pipe::new(out, records, sel),
+            clocks: window.clocks,
+            ts,
         })
     }
 
@@ -281,8 +485,11 @@ impl<W: Write> VcdSink<W> {
     }
 
     /// Write `date` as the `$date` instead of the current UTC date (or `SOURCE_DATE_EPOCH`).
+    /// It has no effect once the header is written (after the first clocks).
     pub fn with_date(mut self, date: impl Into<String>) -> VcdSink<W> {
-        self.date = Some(date.into());
+        if let Some(r) = self.pipe.formatter() {
+            r.date = Some(date.into());
+        }
         self
     }
 
@@ -291,98 +498,19 @@ impl<W: Write> VcdSink<W> {
         self.ts
     }
 
-    fn header(&mut self) {
-        if self.header_written {
-            return;
-        }
-        self.header_written = true;
-        let date = self.date.take().unwrap_or_else(now_utc);
-        let line = &mut self.out.line;
-        line.extend_from_slice(b"$date\n  ");
-        line.extend_from_slice(date.as_bytes());
-        line.extend_from_slice(b"\n$end\n$version\n  shadelsi ");
-        line.extend_from_slice(env!("CARGO_PKG_VERSION").as_bytes());
-        line.extend_from_slice(b" (");
-        line.extend_from_slice(env!("CARGO_PKG_NAME").as_bytes());
-        line.push(b')');
-        line.extend_from_slice(b"\n$end\n$timescale ");
-        line.extend_from_slice(self.ts.to_string().as_bytes());
-        line.extend_from_slice(b" $end\n");
-        line.extend_from_slice(self.defs.as_bytes());
-        self.out.emit();
-    }
-
-    fn time(&mut self, t: u64) {
-        self.out.line.push(b'#');
-        push_u64(&mut self.out.line, t);
-        self.out.line.push(b'\n');
-    }
-
-    #[inline]
-    fn value(&mut self, k: usize, v: u64) {
-        let c = self.cols[k];
-        let line = &mut self.out.line;
-        if c.width == 1 {
-            line.push(b'0' + (v & 1) as u8);
-        } else {
-            format_vcd_vector(line, v & mask(c.width));
-            line.push(b' ');
-        }
-        line.extend_from_slice(&self.ids.as_bytes()[c.id.0..c.id.1]);
-        line.push(b'\n');
-    }
-
     /// Write the final timestamp, flush and return the writer, or the first write error.
-    pub fn finish(mut self) -> io::Result<W> {
-        if !self.out.failed() {
-            self.header();
-            let end = match self.last {
-                Some(c) => c.saturating_add(1),
-                None => self.clocks.start,
-            };
-            self.time(end.saturating_mul(self.ts.ticks_per_clock));
-        }
-        self.out.finish()
+    pub fn finish(self) -> io::Result<W> {
+        self.pipe.finish()
     }
 }
 
 impl<W: Write> Probe for VcdSink<W> {
     #[inline]
     fn clock(&mut self, clock: u64, values: &[u64]) {
-        if !self.clocks.contains(clock) || self.out.failed() {
+        if !self.clocks.contains(clock) || self.pipe.failed() {
             return;
         }
-        let tpc = self.ts.ticks_per_clock;
-        let rise = clock.saturating_mul(tpc);
-        match self.last {
-            Some(l) if clock <= l => return,
-            Some(_) => {
-                self.time(rise);
-                self.out.line.extend_from_slice(b"1!\n");
-                for k in 0..self.cols.len() {
-                    let v = values[self.cols[k].idx];
-                    if v != self.prev[k] {
-                        self.prev[k] = v;
-                        self.value(k, v);
-                    }
-                }
-            }
-            None => {
-                self.header();
-                self.time(rise);
-                self.out.line.extend_from_slice(b"$dumpvars\n1!\n");
-                for k in 0..self.cols.len() {
-                    let v = values[self.cols[k].idx];
-                    self.prev[k] = v;
-                    self.value(k, v);
-                }
-                self.out.line.extend_from_slice(b"$end\n");
-            }
-        }
-        self.time(rise.saturating_add(tpc / 2));
-        self.out.line.extend_from_slice(b"0!\n");
-        self.last = Some(clock);
-        self.out.emit();
+        self.pipe.push(clock, values);
     }
 }
 

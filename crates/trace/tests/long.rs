@@ -1,0 +1,287 @@
+//! Long traces: many batches, formatted partly on the sinks' worker thread. The text must be
+//! what a plain clock-by-clock formatting gives, in order, whatever thread formatted it.
+
+use shadelsi_hw::{Probe, Signal};
+use shadelsi_spec::mask;
+use shadelsi_trace::{signed_value, vcd_id, CsvSink, JsonlSink, Sink, VcdSink, Window};
+use std::io::{self, Write};
+use std::sync::{Arc, Mutex};
+
+const CLOCKS: u64 = 60_000;
+const PERIOD_NS: u32 = 100;
+
+fn signals() -> Vec<Signal> {
+    let s = |name: &str, width: u32, signed: bool| Signal {
+        name: name.to_string(),
+        width,
+        signed,
+    };
+    vec![
+        s("a.flag", 1, false),
+        s("a.small", 3, false),
+        s("a.byte", 8, false),
+        s("b.s17", 17, true),
+        s("b.word", 32, false),
+        s("b.acc", 40, true),
+        s("c.u64", 64, false),
+        s("c.i64", 64, true),
+        s("c.rare", 12, false),
+    ]
+}
+
+/// A deterministic run: clocks (mostly rising by one, with some repeated and some going back,
+/// which VCD drops) and raw snapshots (with bits above each signal's width set at times).
+fn run() -> Vec<(u64, Vec<u64>)> {
+    let sigs = signals();
+    let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut next = move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        x
+    };
+    let mut vals = vec![0u64; sigs.len()];
+    let mut clock = 0u64;
+    let mut out = Vec::new();
+    for i in 0..CLOCKS {
+        for (k, v) in vals.iter_mut().enumerate() {
+            let r = next();
+            // Signal k changes with probability about 1 / (k + 1) (the last one rarely).
+            let odds = if k + 1 == sigs.len() {
+                500
+            } else {
+                k as u64 + 1
+            };
+            if r % odds == 0 {
+                let w = sigs[k].width;
+                *v = match r % 5 {
+                    0 => 0,
+                    1 => mask(w),
+                    2 => r >> 7,
+                    _ => (r >> 11) & mask(w),
+                };
+            }
+        }
+        out.push((clock, vals.clone()));
+        clock = match i % 9_973 {
+            100 => clock,
+            200 => clock.saturating_sub(3),
+            _ => clock + 1,
+        };
+    }
+    out
+}
+
+fn csv_plain(run: &[(u64, Vec<u64>)], sel: &[usize]) -> String {
+    let sigs = signals();
+    let mut t = String::from("clock");
+    for &i in sel {
+        t.push(',');
+        t.push_str(&sigs[i].name);
+    }
+    t.push('\n');
+    for (c, vals) in run {
+        t.push_str(&c.to_string());
+        for &i in sel {
+            t.push(',');
+            t.push_str(&signed_value(vals[i], sigs[i].width, sigs[i].signed).to_string());
+        }
+        t.push('\n');
+    }
+    t
+}
+
+fn jsonl_plain(run: &[(u64, Vec<u64>)], sel: &[usize]) -> String {
+    let sigs = signals();
+    let mut t = String::new();
+    for (c, vals) in run {
+        t.push_str(&format!("{{\"clock\":{c}"));
+        for &i in sel {
+            let v = signed_value(vals[i], sigs[i].width, sigs[i].signed);
+            t.push_str(&format!(
+                ",{}:{v}",
+                serde_json::to_string(&sigs[i].name).unwrap()
+            ));
+        }
+        t.push_str("}\n");
+    }
+    t
+}
+
+/// The dump of `run` over the signals `sel`: `header` (the text before the first clock), then
+/// the clocks, changes only after the first, then the end of the last clock.
+fn vcd_plain(header: &str, run: &[(u64, Vec<u64>)], sel: &[usize], start: u64) -> String {
+    let sigs = signals();
+    let tpc = 100;
+    let mut t = header.to_string();
+    let mut prev: Option<&Vec<u64>> = None;
+    let mut last: Option<u64> = None;
+    for (c, vals) in run {
+        if last.is_some_and(|l| *c <= l) {
+            continue;
+        }
+        t.push_str(&format!("#{}\n", c * tpc));
+        if prev.is_none() {
+            t.push_str("$dumpvars\n");
+        }
+        t.push_str("1!\n");
+        for (k, &i) in sel.iter().enumerate() {
+            if prev.is_some_and(|p| p[i] == vals[i]) {
+                continue;
+            }
+            let w = sigs[i].width;
+            let id = vcd_id(k + 1);
+            if w == 1 {
+                t.push_str(&format!("{}{id}\n", vals[i] & 1));
+            } else {
+                t.push_str(&format!("b{:b} {id}\n", vals[i] & mask(w)));
+            }
+        }
+        if prev.is_none() {
+            t.push_str("$end\n");
+        }
+        t.push_str(&format!("#{}\n0!\n", c * tpc + tpc / 2));
+        prev = Some(vals);
+        last = Some(*c);
+    }
+    let end = last.map_or(start, |l| l + 1);
+    t.push_str(&format!("#{}\n", end * tpc));
+    t
+}
+
+/// The header a VCD sink writes: its whole text for no clock, but the final timestamp.
+fn vcd_header(window: &Window) -> String {
+    let sink = VcdSink::new(Vec::new(), &signals(), window, PERIOD_NS)
+        .unwrap()
+        .with_date("D");
+    let text = String::from_utf8(sink.finish().unwrap()).unwrap();
+    let cut = text.trim_end().rfind('\n').unwrap() + 1;
+    text[..cut].to_string()
+}
+
+/// Hand every clock to `sink`, as the model does (the sink keeps those of its window).
+fn feed(sink: &mut impl Probe, run: &[(u64, Vec<u64>)]) {
+    for (c, vals) in run {
+        sink.clock(*c, vals);
+    }
+}
+
+/// A window, the signals it keeps, and which clocks it keeps.
+type Case = (Window, Vec<usize>, Box<dyn Fn(u64) -> bool>);
+
+fn windows() -> Vec<Case> {
+    vec![
+        (
+            Window::all(),
+            (0..signals().len()).collect(),
+            Box::new(|_| true),
+        ),
+        (
+            Window::all()
+                .with_clocks("1000..45000")
+                .unwrap()
+                .with_signals(["c", "a.flag", "b.acc"]),
+            vec![0, 5, 6, 7, 8],
+            Box::new(|c| (1000..45000).contains(&c)),
+        ),
+    ]
+}
+
+#[test]
+fn long_csv_and_jsonl_are_the_plain_text() {
+    let run = run();
+    for (window, sel, inside) in windows() {
+        let kept: Vec<_> = run.iter().filter(|(c, _)| inside(*c)).cloned().collect();
+        let mut sink = CsvSink::new(Vec::new(), &signals(), &window).unwrap();
+        feed(&mut sink, &run);
+        let text = String::from_utf8(sink.finish().unwrap()).unwrap();
+        assert!(text == csv_plain(&kept, &sel), "CSV differs for {window:?}");
+        let mut sink = JsonlSink::new(Vec::new(), &signals(), &window).unwrap();
+        feed(&mut sink, &run);
+        let text = String::from_utf8(sink.finish().unwrap()).unwrap();
+        assert!(
+            text == jsonl_plain(&kept, &sel),
+            "JSONL differs for {window:?}"
+        );
+    }
+}
+
+#[test]
+fn long_vcd_is_the_plain_dump() {
+    let run = run();
+    for (window, sel, inside) in windows() {
+        let kept: Vec<_> = run.iter().filter(|(c, _)| inside(*c)).cloned().collect();
+        let mut sink = VcdSink::new(Vec::new(), &signals(), &window, PERIOD_NS)
+            .unwrap()
+            .with_date("D");
+        feed(&mut sink, &run);
+        let text = String::from_utf8(sink.finish().unwrap()).unwrap();
+        let want = vcd_plain(&vcd_header(&window), &kept, &sel, window.clocks.start);
+        assert!(text == want, "VCD differs for {window:?}");
+    }
+}
+
+/// A writer that fails once `left` bytes are written.
+struct Failing {
+    left: usize,
+}
+
+impl Write for Failing {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        if self.left == 0 {
+            return Err(io::Error::other("disk full"));
+        }
+        let n = buf.len().min(self.left);
+        self.left -= n;
+        Ok(n)
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+#[test]
+fn long_write_errors_come_back_from_finish() {
+    let run = run();
+    let window = Window::all();
+    for format in ["csv", "jsonl", "vcd"] {
+        for left in [0, 5_000, 300_000] {
+            let format = format.parse().unwrap();
+            let mut sink =
+                Sink::new(format, Failing { left }, &signals(), &window, PERIOD_NS).unwrap();
+            feed(&mut sink, &run);
+            let e = sink.finish().err().expect("the write error is reported");
+            assert_eq!(e.to_string(), "disk full", "{format} after {left} bytes");
+        }
+    }
+}
+
+/// A writer whose bytes stay readable after the sink is gone.
+#[derive(Clone, Default)]
+struct Shared(Arc<Mutex<Vec<u8>>>);
+
+impl Write for Shared {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        self.0.lock().unwrap().extend_from_slice(buf);
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+#[test]
+fn a_dropped_sink_writes_what_it_holds() {
+    let run = run();
+    let window = Window::all();
+    let sel: Vec<usize> = (0..signals().len()).collect();
+    let out = Shared::default();
+    let mut sink = CsvSink::new(out.clone(), &signals(), &window).unwrap();
+    feed(&mut sink, &run);
+    drop(sink);
+    let text = String::from_utf8(out.0.lock().unwrap().clone()).unwrap();
+    assert!(
+        text == csv_plain(&run, &sel),
+        "the dropped sink's text differs"
+    );
+}
