@@ -1033,13 +1033,16 @@ impl Chip {
     fn decode(&mut self, w: u64, full0: bool, drained0: bool) -> bool {
         match self.dec {
             Dec::Idle => {
-                match self.op_kind[((w >> self.op_shift) & self.op_mask) as usize] {
+                let op = self.op_kind[((w >> self.op_shift) & self.op_mask) as usize];
+                if matches!(op, Op::Span | Op::SpanNext | Op::Tri)
+                    && !self.cfg.cmodes[self.pend.mode as usize].defined
+                {
+                    // No MODE yet, and the reset mode is not in this spec's table.
+                    self.flag(err::MODE);
+                    return true;
+                }
+                match op {
                     Op::Span => {
-                        if !self.cfg.cmodes[self.pend.mode as usize].defined {
-                            // No MODE yet, and the reset mode is not in this spec's table.
-                            self.flag(err::MODE);
-                            return true;
-                        }
                         let y = (w >> self.coord_bits) & self.cfg.coord_mask;
                         let x = w & self.cfg.coord_mask;
                         self.pend.y = y as u32;
@@ -1048,10 +1051,6 @@ impl Chip {
                         self.dec = Dec::Span { pos, end };
                     }
                     Op::SpanNext => {
-                        if !self.cfg.cmodes[self.pend.mode as usize].defined {
-                            self.flag(err::MODE);
-                            return true;
-                        }
                         // x and count in the header, the scanline below the last SPAN's.
                         self.pend.x = (w & self.cfg.coord_mask) as u32;
                         self.pend.count = ((w >> self.coord_bits) & self.count_mask) as u32;
@@ -1061,11 +1060,6 @@ impl Chip {
                         self.dec = Dec::Span { pos: pos + 1, end };
                     }
                     Op::Tri => {
-                        if !self.cfg.cmodes[self.pend.mode as usize].defined {
-                            // No MODE yet, and the reset mode is not in this spec's table.
-                            self.flag(err::MODE);
-                            return true;
-                        }
                         let (pos, end) = self.tri_at[self.pend.mode as usize];
                         self.dec = Dec::Tri { pos, end };
                     }
