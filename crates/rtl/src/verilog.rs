@@ -829,9 +829,7 @@ pub fn chip(p: &Params) -> String {
             .iter()
             .map(|f| (f.to_string(), format!("pend_{f}")))
             .collect();
-        let mut t = vec![Target::Count, Target::Z, Target::Dz];
-        t.extend((0..NREGS).map(Target::Reg));
-        for t in t {
+        for &t in &targets {
             let id = t.ident();
             let e = if used(t) {
                 format!("(do_data & f_{id}) ? ld_{id} : pend_{id}")
