@@ -3,14 +3,13 @@
 use crate::fields::Fields;
 use crate::num::{write_u64, Dst, MAX_DEC};
 use crate::out::{append, Chunk, Pipe, Record, Records};
-use crate::{ClockRange, TraceError, Window};
+use crate::{TraceError, Window};
 use shadelsi_hw::{Probe, Signal};
 use std::io::{self, Write};
 
 /// Writes a header row `clock,<signal names...>` and then one row per clock in the window.
 pub struct CsvSink<W: Write> {
     pipe: Pipe<W, CsvRecords>,
-    clocks: ClockRange,
 }
 
 /// The text of a CSV trace.
@@ -93,8 +92,7 @@ impl<W: Write> CsvSink<W> {
             fields,
         };
         Ok(CsvSink {
-            pipe: Pipe::new(out, records, sel),
-            clocks: window.clocks,
+            pipe: Pipe::new(out, records, sel, window.clocks),
         })
     }
 
@@ -116,9 +114,6 @@ impl<W: Write> CsvSink<W> {
 impl<W: Write> Probe for CsvSink<W> {
     #[inline]
     fn clock(&mut self, clock: u64, values: &[u64]) {
-        if !self.clocks.contains(clock) || self.pipe.failed() {
-            return;
-        }
-        self.pipe.push(clock, values);
+        self.pipe.clock(clock, values);
     }
 }

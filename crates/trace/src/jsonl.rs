@@ -3,14 +3,13 @@
 use crate::fields::Fields;
 use crate::num::{write_u64, Dst, MAX_DEC};
 use crate::out::{append, Chunk, Pipe, Record, Records};
-use crate::{ClockRange, TraceError, Window};
+use crate::{TraceError, Window};
 use shadelsi_hw::{Probe, Signal};
 use std::io::{self, Write};
 
 /// Writes one JSON object per clock in the window: `{"clock":N,"bus.valid":1,...}`.
 pub struct JsonlSink<W: Write> {
     pipe: Pipe<W, JsonlRecords>,
-    clocks: ClockRange,
 }
 
 /// The text of a JSON Lines trace.
@@ -123,8 +122,7 @@ impl<W: Write> JsonlSink<W> {
         let room = OPEN.len() + MAX_DEC + keys.room() + fields.room() + 2;
         let records = JsonlRecords { fields, keys, room };
         Ok(JsonlSink {
-            pipe: Pipe::new(out, records, sel),
-            clocks: window.clocks,
+            pipe: Pipe::new(out, records, sel, window.clocks),
         })
     }
 
@@ -146,9 +144,6 @@ impl<W: Write> JsonlSink<W> {
 impl<W: Write> Probe for JsonlSink<W> {
     #[inline]
     fn clock(&mut self, clock: u64, values: &[u64]) {
-        if !self.clocks.contains(clock) || self.pipe.failed() {
-            return;
-        }
-        self.pipe.push(clock, values);
+        self.pipe.clock(clock, values);
     }
 }

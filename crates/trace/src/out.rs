@@ -10,6 +10,7 @@
 //! on the calling thread alone.
 
 use crate::num::{Dst, Row, PIECE, ROW};
+use crate::ClockRange;
 use std::collections::VecDeque;
 use std::io::{self, Write};
 use std::mem;
@@ -204,10 +205,12 @@ pub(crate) struct Pipe<W: Write, F: Records> {
     identity: bool,
     /// Clocks in a full batch.
     cap: usize,
+    /// The window's clocks: others are not recorded.
+    clocks: ClockRange,
 }
 
 impl<W: Write, F: Records> Pipe<W, F> {
-    pub(crate) fn new(w: W, fmt: F, sel: Vec<usize>) -> Pipe<W, F> {
+    pub(crate) fn new(w: W, fmt: F, sel: Vec<usize>, clocks: ClockRange) -> Pipe<W, F> {
         let cap = (BATCH_BYTES / (8 * (sel.len() + 1))).clamp(64, 1 << 16);
         Pipe {
             w: Some(w),
@@ -226,6 +229,7 @@ impl<W: Write, F: Records> Pipe<W, F> {
             identity: sel.iter().enumerate().all(|(k, &i)| k == i),
             sel,
             cap,
+            clocks,
         }
     }
 
@@ -243,9 +247,18 @@ impl<W: Write, F: Records> Pipe<W, F> {
         self.error.is_some()
     }
 
+    /// The sinks' probe: add the snapshot `values` of `clock` if the window holds it and no
+    /// write has failed.
+    #[inline]
+    pub(crate) fn clock(&mut self, clock: u64, values: &[u64]) {
+        if self.clocks.contains(clock) && !self.failed() {
+            self.push(clock, values);
+        }
+    }
+
     /// Add the snapshot `values` of `clock`.
     #[inline]
-    pub(crate) fn push(&mut self, clock: u64, values: &[u64]) {
+    fn push(&mut self, clock: u64, values: &[u64]) {
         if F::MONOTONIC && self.last.is_some_and(|l| clock <= l) {
             return;
         }

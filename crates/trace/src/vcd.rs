@@ -3,7 +3,7 @@
 
 use crate::num::{write_bits, write_u64, Dst, MAX_BITS, MAX_DEC};
 use crate::out::{append, Chunk, Pipe, Record, Records};
-use crate::{ClockRange, TraceError, Window};
+use crate::{TraceError, Window};
 use shadelsi_hw::{Probe, Signal};
 use shadelsi_spec::mask;
 use std::fmt;
@@ -267,7 +267,6 @@ fn utc_date(secs: u64) -> String {
 /// timestamp of the end of the last clock.
 pub struct VcdSink<W: Write> {
     pipe: Pipe<W, VcdRecords>,
-    clocks: ClockRange,
     ts: VcdTimescale,
 }
 
@@ -469,8 +468,7 @@ impl<W: Write> VcdSink<W> {
             room,
         };
         Ok(VcdSink {
-            pipe: Pipe::new(out, records, sel),
-            clocks: window.clocks,
+            pipe: Pipe::new(out, records, sel, window.clocks),
             ts,
         })
     }
@@ -507,10 +505,7 @@ impl<W: Write> VcdSink<W> {
 impl<W: Write> Probe for VcdSink<W> {
     #[inline]
     fn clock(&mut self, clock: u64, values: &[u64]) {
-        if !self.clocks.contains(clock) || self.pipe.failed() {
-            return;
-        }
-        self.pipe.push(clock, values);
+        self.pipe.clock(clock, values);
     }
 }
 
