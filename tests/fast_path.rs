@@ -60,6 +60,31 @@ fn every_builtin_scene_and_method() {
     }
 }
 
+#[test]
+fn fifo_and_queue_depths_and_stopping_points() {
+    // FIFO depths from 1 (the front end never holds a second word) up, and queue depths from
+    // 1; every method on a scene where one object hides another (depth-test failures in the
+    // kernel); stopped at a spread of clocks through the run.
+    let scene = shadelsi_scene::builtin("two-materials").unwrap();
+    for fifo in [1, 2, 3, 16] {
+        for queue in [1, 2, 4] {
+            let spec = spec_with(queue, fifo);
+            for m in Method::ALL {
+                let s = setup(&spec, &scene, m, SetupOptions::default()).unwrap();
+                let (a, b) = both(&spec, &s.words, scene.width, scene.height, u64::MAX);
+                let what = format!("fifo {fifo} queue {queue} {m}");
+                assert_same(&a, &b, &what);
+                assert!(a.counters().depth_fail > 0, "{what}: no depth-test failure");
+                let total = a.counters().clocks;
+                for stop in (1..total).step_by(total as usize / 23 + 1) {
+                    let (a, b) = both(&spec, &s.words, scene.width, scene.height, stop);
+                    assert_same(&a, &b, &format!("{what} at clock {stop}"));
+                }
+            }
+        }
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
     /// Real command streams with random corruption (garbage words, truncation, spans off

@@ -14,7 +14,9 @@ use shadelsi_spec::{
     bits_for, mask, Mode, RegId, Spec, CHANNELS, MAX_MODES, MAX_PHASES, REGS_PER_CHANNEL,
 };
 
+mod kernel;
 mod signals;
+use kernel::span_kernel;
 pub use signals::{Signal, SignalId};
 
 /// Registers in the array's register file (two channels of f, D1, D2, D3).
@@ -396,154 +398,6 @@ fn step_channel(r: &mut [i64], mask: u8, sh: u32) {
             }
         }
     }
-}
-
-/// `k` clocks of stages 3, 2 and 1 inside one span, on scalar locals: the same arithmetic as
-/// [`stage3`], [`stage2`] and [`stage1`] (shared through [`output`], [`write_pixel`] and
-/// [`wrap_add`]), with the mode's constants hoisted. Requires that every pixel in the pipeline
-/// registers belongs to the active span, that the span stays inside the frame, and that the
-/// span does not end within the `k` clocks.
-///
-/// The adder patterns of the built-in modes get their own compiled copy (the masks as
-/// constants); any other pattern a spec defines runs the generic copy.
-#[inline(always)]
-fn span_kernel(p: &mut Pipe, cfg: &Cfg, table: &[u32], mem: &mut Mem, c: &mut Counters, k: u64) {
-    if k == 0 {
-        return;
-    }
-    let m = cfg.cmodes[p.act.mode as usize];
-    let st = m.steps;
-    match (m.phases, st[0], st[1]) {
-        (1, [0b001, 0], _) => kernel::<false, 0b001, 0, 0, 0>(p, cfg, table, mem, c, k),
-        (1, [0b011, 0b011], _) => kernel::<false, 0b011, 0b011, 0, 0>(p, cfg, table, mem, c, k),
-        (1, [0b011, 0], _) => kernel::<false, 0b011, 0, 0, 0>(p, cfg, table, mem, c, k),
-        (1, [0b111, 0], _) => kernel::<false, 0b111, 0, 0, 0>(p, cfg, table, mem, c, k),
-        (2, [0b111, 0], [0, 0b111]) => kernel::<true, 0b111, 0, 0, 0b111>(p, cfg, table, mem, c, k),
-        _ => kernel::<false, 0xff, 0xff, 0xff, 0xff>(p, cfg, table, mem, c, k),
-    }
-}
-
-/// The kernel of [`span_kernel`]. `TWO`: two clock phases; `D0, S0, D1, S1`: the step masks
-/// of channels d and s in phases 0 and 1; 0xff means "read them from the mode".
-#[inline(always)]
-fn kernel<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u8>(
-    p: &mut Pipe,
-    cfg: &Cfg,
-    table: &[u32],
-    mem: &mut Mem,
-    c: &mut Counters,
-    k: u64,
-) {
-    let m = cfg.cmodes[p.act.mode as usize];
-    let generic = D0 == 0xff;
-    let (sh_d, sh_s, sh_z) = (cfg.reg_sh[0], cfg.reg_sh[REGS_PER_CHANNEL], cfg.z_sh);
-    let (y, ambient, specular, dz) = (p.act.y, p.act.ambient, m.specular, p.act.dz);
-    let last = if generic { m.phases - 1 } else { u8::from(TWO) };
-    let coord = cfg.coord_mask as u32;
-    let r = p.act.regs;
-    let mut dr = [r[0], r[1], r[2], r[3]];
-    let mut sr = [r[4], r[5], r[6], r[7]];
-    let (mut x, mut z, mut count, mut ph) = (p.act.x, p.act.z, p.act.count, p.phase);
-    let mut q2 = p.s2;
-    let mut q3 = p.s3;
-    let mut pixels = 0u64;
-    // The writer's counters, kept local so that the loop holds them in registers.
-    let mut wc = Counters::default();
-    let mut q3_loaded = false;
-    let mut left = k;
-    while left > 0 {
-        if TWO && !generic && ph == 0 && !q2.valid && left >= 2 {
-            // Both clocks of a pixel at once (the state between pixels: phase 0, the output
-            // stage's register empty). Clock 0: the writer takes the last pixel, the array's
-            // f values go to the output stage's register, channel d steps. Clock 1: the output
-            // stage combines them, channel s steps, the span unit advances.
-            if q3.valid {
-                write_pixel(mem, q3.x, y, q3.zq, q3.pix, &mut wc);
-            }
-            let (fd, fs, px, pz) = (dr[0], sr[0], x, z);
-            pixels += 1;
-            step_channel(&mut dr, D0, sh_d);
-            step_channel(&mut sr, S0, sh_s);
-            let (_, _, pix, zq) = output(cfg, table, fd, fs, pz, specular, ambient);
-            q3.valid = true;
-            q3.x = px;
-            q3.zq = zq;
-            q3.pix = pix;
-            q3_loaded = true;
-            // The output stage's register keeps the pixel's fields (not valid).
-            q2.x = px;
-            q2.z = pz;
-            q2.fd = fd;
-            q2.fs = fs;
-            step_channel(&mut dr, D1, sh_d);
-            step_channel(&mut sr, S1, sh_s);
-            x = (x + 1) & coord;
-            z = wrap_add(z, dz, sh_z);
-            count -= 1;
-            left -= 2;
-            continue;
-        }
-        left -= 1;
-        if q3.valid {
-            write_pixel(mem, q3.x, y, q3.zq, q3.pix, &mut wc);
-        }
-        q3.valid = q2.valid;
-        if q2.valid {
-            let (_, _, pix, zq) = output(cfg, table, q2.fd, q2.fs, q2.z, specular, ambient);
-            q3.x = q2.x;
-            q3.zq = zq;
-            q3.pix = pix;
-            q3_loaded = true;
-        }
-        q2.valid = ph == 0;
-        if ph == 0 {
-            q2.x = x;
-            q2.z = z;
-            q2.fd = dr[0];
-            q2.fs = sr[0];
-            pixels += 1;
-        }
-        if generic {
-            let (md, ms) = (m.steps[ph as usize][0], m.steps[ph as usize][1]);
-            step_channel(&mut dr, md, sh_d);
-            step_channel(&mut sr, ms, sh_s);
-        } else if TWO && ph == 1 {
-            step_channel(&mut dr, D1, sh_d);
-            step_channel(&mut sr, S1, sh_s);
-        } else {
-            step_channel(&mut dr, D0, sh_d);
-            step_channel(&mut sr, S0, sh_s);
-        }
-        if ph == last {
-            ph = 0;
-            x = (x + 1) & coord;
-            z = wrap_add(z, dz, sh_z);
-            count -= 1;
-        } else {
-            ph += 1;
-        }
-    }
-    // The fields the loop holds constant, where it loaded the register (an invalid pipeline
-    // register keeps its old fields, as in the stage functions).
-    if pixels > 0 {
-        q2.y = y;
-        q2.specular = specular;
-        q2.ambient = ambient;
-    }
-    if q3_loaded {
-        q3.y = y;
-    }
-    p.act.regs = [dr[0], dr[1], dr[2], dr[3], sr[0], sr[1], sr[2], sr[3]];
-    p.act.x = x;
-    p.act.z = z;
-    p.act.count = count;
-    p.phase = ph;
-    p.s2 = q2;
-    p.s3 = q3;
-    c.busy_clocks += k;
-    c.pixels += pixels;
-    c.pixels_written += wc.pixels_written;
-    c.depth_fail += wc.depth_fail;
 }
 
 /// Combinational values of the last clock, kept for the probe.
@@ -1279,6 +1133,82 @@ impl Driver<'_> {
         chip.counters.clocks += n;
     }
 
+    /// `k` clocks of the front end inside a stretch (see [`Chip::stretch`]).
+    ///
+    /// Clock by clock until the FIFO holds a word that it keeps in every clock (more than one
+    /// word if it is full) and the host has a word for every clock left. From then on, until the decoder blocks, the decoder takes one word a clock and
+    /// the words it takes are the FIFO's, in order, followed by the host's: the FIFO keeps
+    /// its level (one less if it starts full, as the clock that starts full takes no word).
+    /// So the decoder runs over that sequence directly and the FIFO is brought up to date
+    /// once, at the end.
+    fn front_stretch(&mut self, chip: &mut Chip, k: u64) {
+        let mut i = 0;
+        loop {
+            if i == k {
+                return;
+            }
+            if chip.front_blocked() {
+                self.fill_blocked(chip, k - i);
+                return;
+            }
+            // The FIFO must hold a word in every clock: a FIFO of one word that starts full
+            // is empty in the next clock.
+            let keeps_a_word = chip.fifo_len > usize::from(chip.fifo_len == chip.fifo.len());
+            if keeps_a_word && (self.words.len() - self.next) as u64 >= k - i {
+                break;
+            }
+            let bus = self.bus();
+            let full0 = chip.q_len == chip.queue.len();
+            let (_, _, accepted) = chip.front(bus, full0, false);
+            chip.counters.clocks += 1;
+            self.next += usize::from(accepted);
+            i += 1;
+        }
+        let n = k - i;
+        let (l0, d, head) = (chip.fifo_len, chip.fifo.len(), chip.fifo_head);
+        let bus_mask = chip.bus_mask;
+        let starts_full = usize::from(l0 == d);
+        let (clocks0, words0) = (chip.counters.clocks, chip.counters.words);
+        let mut b = 0usize;
+        while (b as u64) < n {
+            // The counters as of this clock's start, where an error flag records its place.
+            chip.counters.clocks = clocks0 + b as u64;
+            chip.counters.words = words0 + b.saturating_sub(starts_full) as u64;
+            // The word the decoder sees in the run's clock b.
+            let w = if b < l0 {
+                let s = head + b;
+                chip.fifo[if s >= d { s - d } else { s }]
+            } else {
+                self.words[self.next + b - l0] & bus_mask
+            };
+            let full0 = chip.q_len == chip.queue.len();
+            if !chip.decode(w, full0, false) {
+                break;
+            }
+            b += 1;
+        }
+        chip.counters.clocks = clocks0;
+        chip.counters.words = words0;
+        if b > 0 {
+            // The b clocks: the FIFO took a word in each but the first when it started full.
+            let pushed = b - starts_full;
+            for idx in b.max(l0)..l0 + pushed {
+                let s = (head + idx) % d;
+                chip.fifo[s] = self.words[self.next + idx - l0] & bus_mask;
+            }
+            chip.fifo_head = (head + b) % d;
+            chip.fifo_len = l0 - starts_full;
+            self.next += pushed;
+            chip.counters.words += pushed as u64;
+            chip.counters.bus_wait_clocks += starts_full as u64;
+            chip.counters.clocks += b as u64;
+        }
+        if (b as u64) < n {
+            // Blocked from here to the end of the stretch.
+            self.fill_blocked(chip, n - b as u64);
+        }
+    }
+
     fn run_fast(&mut self, chip: &mut Chip, clocks: u64) -> bool {
         let mut left = clocks;
         while left > 0 {
@@ -1289,19 +1219,7 @@ impl Driver<'_> {
             let k = chip.stretch().min(left - 1);
             if k >= 2 {
                 chip.array_stretch(k);
-                let mut i = 0;
-                while i < k {
-                    if chip.front_blocked() {
-                        self.fill_blocked(chip, k - i);
-                        break;
-                    }
-                    let bus = self.bus();
-                    let full0 = chip.q_len == chip.queue.len();
-                    let (_, _, accepted) = chip.front(bus, full0, false);
-                    chip.counters.clocks += 1;
-                    self.next += usize::from(accepted);
-                    i += 1;
-                }
+                self.front_stretch(chip, k);
                 left -= k;
             } else {
                 let bus = self.bus();
