@@ -85,6 +85,24 @@ fn fifo_and_queue_depths_and_stopping_points() {
     }
 }
 
+#[test]
+fn a_reset_chip_runs_as_a_new_one() {
+    let spec = Spec::builtin();
+    let scene = shadelsi_scene::builtin("two-materials").unwrap();
+    let s = setup(&spec, &scene, Method::KaiCubic, SetupOptions::default()).unwrap();
+    let other = setup(&spec, &scene, Method::Bishop, SetupOptions::default()).unwrap();
+    let (a, _) = both(&spec, &s.words, scene.width, scene.height, u64::MAX);
+    // A chip stopped in the middle of another stream (span queue, FIFO, table and decoder
+    // all in use), then reset.
+    let mut b = Chip::new(&spec, scene.width, scene.height);
+    Driver::new(&other.words).run(&mut b, &mut NoProbe, a.counters().clocks / 3);
+    assert!(!b.quiescent());
+    b.reset();
+    Driver::new(&s.words).run(&mut b, &mut NoProbe, u64::MAX);
+    assert_same(&a, &b, "reset chip");
+    assert_eq!(a.power_table(), b.power_table());
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
     /// Real command streams with random corruption (garbage words, truncation, spans off

@@ -6,7 +6,7 @@ use crate::common::{load_spec, median};
 use crate::sim::{do_setup, simulate};
 use anyhow::{anyhow, Result};
 use serde_json::json;
-use shadelsi_hw::{pixels_per_clock, NoProbe};
+use shadelsi_hw::{pixels_per_clock, Chip, Driver, NoProbe};
 use shadelsi_scene::ScreenScene;
 use shadelsi_setup::{Method, SetupOptions};
 use shadelsi_trace::{Format, Sink, Window};
@@ -62,25 +62,43 @@ pub fn run(a: Args) -> Result<()> {
     let s = s.ok_or_else(|| anyhow!("no setup run"))?;
     let setup_med = median(setup_s);
 
-    // Model throughput, no probe, on the stress mesh's command stream.
+    // Model throughput, no probe, on the stress mesh's command stream: one chip, reset
+    // before each run, as a simulator running stream after stream uses it. A first, untimed
+    // run touches the frame memory, so the runs time the model and not the host's page
+    // faults. Then the same with a new chip each run (allocation and first touch included).
+    let mut chip = Chip::new(&spec, stress.width, stress.height);
     let mut model = Vec::new();
     let mut clocks = 0;
     let mut ppc_stress = 0.0;
+    for i in 0..=runs {
+        chip.reset();
+        let (t, _) = time(|| Driver::new(&s.words).run(&mut chip, &mut NoProbe, u64::MAX));
+        if !chip.done() {
+            return Err(anyhow!("the stress stream did not drain"));
+        }
+        clocks = chip.counters().clocks;
+        ppc_stress = pixels_per_clock(chip.counters());
+        if i > 0 {
+            model.push(clocks as f64 / t);
+        }
+    }
+    drop(chip);
+    let model_cps = median(model);
+    let mut cold = Vec::new();
     for _ in 0..runs {
         let (t, (_, r)) = time(|| simulate(&spec, &stress, &s, &mut NoProbe, None));
-        clocks = r.counters.clocks;
-        ppc_stress = pixels_per_clock(&r.counters);
-        model.push(clocks as f64 / t);
+        cold.push(r.counters.clocks as f64 / t);
     }
-    let model_cps = median(model);
+    let model_new_chip_cps = median(cold);
     if a.model_only {
-        let v = json!({"runs": runs, "model_clocks_per_s": model_cps, "model_clocks": clocks,
+        let v = json!({"runs": runs, "model_clocks_per_s": model_cps,
+            "model_new_chip_clocks_per_s": model_new_chip_cps, "model_clocks": clocks,
             "stress_pixels_per_clock": ppc_stress, "stress_triangles": stress.triangle_count()});
         if a.json {
             println!("{v}");
         } else {
-            println!("model, no probe: {:.1} M clocks/s (median of {runs}) over {clocks} clocks, {:.3} pixels/clock",
-                model_cps / 1e6, ppc_stress);
+            println!("model, no probe: {:.1} M clocks/s (median of {runs}) over {clocks} clocks, {:.3} pixels/clock; with a new chip each run {:.1} M clocks/s",
+                model_cps / 1e6, ppc_stress, model_new_chip_cps / 1e6);
         }
         return Ok(());
     }
@@ -106,7 +124,7 @@ pub fn run(a: Args) -> Result<()> {
             }
             let f = std::io::BufWriter::new(std::fs::File::create(&path)?);
             let t0 = Instant::now();
-            let chip = shadelsi_hw::Chip::new(&spec, stress.width, stress.height);
+            let chip = Chip::new(&spec, stress.width, stress.height);
             let mut sink =
                 Sink::for_chip(format, f, &chip, &Window::all()).map_err(|e| anyhow!("{e}"))?;
             drop(chip);
@@ -176,6 +194,7 @@ pub fn run(a: Args) -> Result<()> {
         "stress_triangles": stress.triangle_count(),
         "stress_size": [stress.width, stress.height],
         "model_clocks_per_s": model_cps,
+        "model_new_chip_clocks_per_s": model_new_chip_cps,
         "model_clocks": clocks,
         "stress_pixels_per_clock": ppc_stress,
         "trace_window_clocks": window_clocks,
@@ -208,10 +227,11 @@ pub fn run(a: Args) -> Result<()> {
         s.stats.spans as f64 / setup_med
     );
     println!(
-        "  model, no probe  {:>12.1} M clocks/s over {} clocks ({:.3} pixels/clock)",
+        "  model, no probe  {:>12.1} M clocks/s over {} clocks ({:.3} pixels/clock); {:.1} M with a new chip each run",
         model_cps / 1e6,
         clocks,
-        ppc_stress
+        ppc_stress,
+        model_new_chip_cps / 1e6
     );
     println!("  first {window_clocks} clocks: untraced {:.1} M clocks/s, CSV {:.2} M clocks/s ({:.1}x slower), VCD {:.2} M clocks/s ({:.1}x slower)",
         window_cps / 1e6, csv_cps / 1e6, window_cps / csv_cps, vcd_cps / 1e6, window_cps / vcd_cps);

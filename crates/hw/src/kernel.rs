@@ -92,13 +92,14 @@ fn kernel<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u
             }
             let base = y as usize * mem.w as usize + x as usize;
             let end = base + direct as usize;
-            let written = run_aligned::<TWO, D0, S0, D1, S1>(
-                &Aligned::new(cfg, ambient, specular),
-                table,
-                &mut mem.zbuf[base..end],
-                &mut mem.fb[base..end],
-                (&mut dr, &mut sr, &mut z, dz),
-            );
+            let a = Aligned::new(cfg, ambient);
+            let (zrow, frow) = (&mut mem.zbuf[base..end], &mut mem.fb[base..end]);
+            let regs = (&mut dr, &mut sr, &mut z, dz);
+            let written = if specular {
+                run_aligned::<TWO, true, D0, S0, D1, S1>(&a, table, zrow, frow, regs)
+            } else {
+                run_aligned::<TWO, false, D0, S0, D1, S1>(&a, table, zrow, frow, regs)
+            };
             wc.pixels_written += written;
             wc.depth_fail += direct - written;
             x = (x + direct as u32) & coord;
@@ -224,12 +225,11 @@ struct Aligned {
     out_shift: u32,
     pix_max: u32,
     zq_max: i64,
-    specular: bool,
 }
 
 impl Aligned {
     #[inline(always)]
-    fn new(cfg: &Cfg, ambient: u32, specular: bool) -> Aligned {
+    fn new(cfg: &Cfg, ambient: u32) -> Aligned {
         let (sh_d, sh_s, sh_z) = (cfg.reg_sh[0], cfg.reg_sh[REGS_PER_CHANNEL], cfg.z_sh);
         Aligned {
             sh_d,
@@ -245,24 +245,25 @@ impl Aligned {
             out_shift: cfg.out_shift,
             pix_max: cfg.pix_max,
             zq_max: cfg.zq_max,
-            specular,
         }
     }
 
-    /// [`output`] of left-aligned f_d, f_s and z: the pixel and the z-buffer key.
+    /// [`output`] of left-aligned f_d, f_s and z: the pixel and the z-buffer key. `SPEC`: the
+    /// mode adds the power table's entry. (`max` then `min` rather than `clamp`, which would
+    /// check its bounds' order every pixel.)
     #[inline(always)]
-    fn shade(&self, table: &[u32], fd: i64, fs: i64, z: i64) -> (u8, u32) {
+    fn shade<const SPEC: bool>(&self, table: &[u32], fd: i64, fs: i64, z: i64) -> (u8, u32) {
         // `(fd >> fd_shift).min(tap_max)` when fd is not negative, else 0.
-        let tap = (fd >> self.tap_sh).clamp(0, self.tap_max);
-        let specv = if self.specular {
+        let tap = (fd >> self.tap_sh).max(0).min(self.tap_max);
+        let specv = if SPEC {
             let t = ((fs >> self.spec_sh) + 1) >> 1;
-            table[t.clamp(0, self.table_max) as usize]
+            table[t.max(0).min(self.table_max) as usize]
         } else {
             0
         };
         let sum = self.base + tap + ((specv as i64) << self.table_shift);
         let pix = ((sum >> self.out_shift) as u32).min(self.pix_max) as u8;
-        let zq = (z >> self.zq_sh).clamp(0, self.zq_max) as u32;
+        let zq = (z >> self.zq_sh).max(0).min(self.zq_max) as u32;
         (pix, zq)
     }
 }
@@ -282,7 +283,14 @@ fn step_aligned(r: &mut [i64; 4], mask: u8) {
 /// as the clocks of one pixel step the registers; returns the pixels that passed the depth
 /// test. The registers come in and go out in their normal (sign-extended) form.
 #[inline(always)]
-fn run_aligned<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u8>(
+fn run_aligned<
+    const TWO: bool,
+    const SPEC: bool,
+    const D0: u8,
+    const S0: u8,
+    const D1: u8,
+    const S1: u8,
+>(
     a: &Aligned,
     table: &[u32],
     zrow: &mut [u32],
@@ -295,7 +303,7 @@ fn run_aligned<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const 
     let (mut za, dza) = (*z << a.sh_z, dz << a.sh_z);
     let mut written = 0u64;
     for (zc, fc) in zrow.iter_mut().zip(frow.iter_mut()) {
-        let (pix, zq) = a.shade(table, d[0], s[0], za);
+        let (pix, zq) = a.shade::<SPEC>(table, d[0], s[0], za);
         if zq >= *zc {
             *zc = zq;
             *fc = pix;
@@ -346,9 +354,10 @@ mod tests {
             let (sd, ss, sz) = (cfg.reg_sh[0], cfg.reg_sh[REGS_PER_CHANNEL], cfg.z_sh);
             // Registers as the datapath holds them: sign-extended at their widths.
             let (fd, fs, z) = ((fd << sd) >> sd, (fs << ss) >> ss, (z << sz) >> sz);
-            let a = Aligned::new(&cfg, ambient, specular);
+            let a = Aligned::new(&cfg, ambient);
             let (_, _, pix, zq) = output(&cfg, &table, fd, fs, z, specular, ambient);
-            prop_assert_eq!(a.shade(&table, fd << sd, fs << ss, z << sz), (pix, zq));
+            let shade = if specular { Aligned::shade::<true> } else { Aligned::shade::<false> };
+            prop_assert_eq!(shade(&a, &table, fd << sd, fs << ss, z << sz), (pix, zq));
             let mut r = [fd << sd, fs << sd, 0, 0];
             step_aligned(&mut r, 0b001);
             prop_assert_eq!(r[0] >> sd, wrap_add(fd, (fs << sd) >> sd, sd));

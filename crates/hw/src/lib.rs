@@ -601,6 +601,31 @@ impl Chip {
         }
     }
 
+    /// Back to the power-on state of [`Chip::new`] (registers, FIFO, span queue, power table,
+    /// counters, status, frame size, and a cleared frame buffer and z-buffer), keeping the
+    /// memory allocated: a host running many streams through one chip.
+    pub fn reset(&mut self) {
+        self.p = Pipe::default();
+        self.fifo.fill(0);
+        self.fifo_head = 0;
+        self.fifo_len = 0;
+        self.dec = Dec::Idle;
+        self.acc = 0;
+        self.pend = Bank::default();
+        self.queue.fill(Bank::default());
+        self.q_head = 0;
+        self.q_len = 0;
+        self.table.fill(0);
+        self.frame_w = self.mem_w;
+        self.frame_h = self.mem_h;
+        self.fb.fill(0);
+        self.zbuf.fill(0);
+        self.eos_seen = false;
+        self.counters = Counters::default();
+        self.status = Status::default();
+        self.comb = Comb::default();
+    }
+
     /// The spec this chip was built to.
     pub fn spec(&self) -> &Spec {
         &self.spec
@@ -843,43 +868,23 @@ impl Chip {
     /// `k` clocks of the array and the output pipeline alone (see [`Chip::stretch`]).
     #[inline(always)]
     fn array_stretch(&mut self, k: u64) {
-        if k <= SHORT_STRETCH {
-            // Too short to repay copying the state out and back: step in place.
-            let mut mem = Mem {
-                fb: &mut self.fb,
-                zbuf: &mut self.zbuf,
-                w: self.frame_w,
-                h: self.frame_h,
-            };
-            for _ in 0..k {
-                stage3(&self.p, &mut mem, &mut self.counters);
-                stage2(&mut self.p, &self.cfg, &self.table);
-                stage1(&mut self.p, &self.cfg, &mut self.counters);
-            }
-            return;
-        }
-        // On local copies, so that the loop keeps the state in registers.
-        let mut p = self.p;
-        let mut c = self.counters;
-        let cfg = self.cfg;
         let mut mem = Mem {
             fb: &mut self.fb,
             zbuf: &mut self.zbuf,
             w: self.frame_w,
             h: self.frame_h,
         };
-        let table = &self.table[..];
-        // Two plain clocks flush the previous span's pixels out of the pipeline registers;
-        // from then on every pixel in flight belongs to this span (same y, mode, ambient).
-        let head = k.min(2);
+        let (p, cfg, table, c) = (&mut self.p, &self.cfg, &self.table[..], &mut self.counters);
+        // Plain clocks flush the previous span's pixels out of the pipeline registers (two
+        // clocks), and step a stretch too short to repay the kernel's set-up; from then on
+        // every pixel in flight belongs to this span (same y, mode, ambient).
+        let head = if k <= SHORT_STRETCH { k } else { 2 };
         for _ in 0..head {
-            stage3(&p, &mut mem, &mut c);
-            stage2(&mut p, &cfg, table);
-            stage1(&mut p, &cfg, &mut c);
+            stage3(p, &mut mem, c);
+            stage2(p, cfg, table);
+            stage1(p, cfg, c);
         }
-        span_kernel(&mut p, &cfg, table, &mut mem, &mut c, k - head);
-        self.p = p;
-        self.counters = c;
+        span_kernel(p, cfg, table, &mut mem, c, k - head);
     }
 
     /// Decode one word; returns whether it was consumed this clock.
@@ -1133,14 +1138,16 @@ impl Driver<'_> {
         chip.counters.clocks += n;
     }
 
-    /// `k` clocks of the front end inside a stretch (see [`Chip::stretch`]).
-    ///
-    /// Clock by clock until the FIFO holds a word that it keeps in every clock (more than one
-    /// word if it is full) and the host has a word for every clock left. From then on, until the decoder blocks, the decoder takes one word a clock and
-    /// the words it takes are the FIFO's, in order, followed by the host's: the FIFO keeps
-    /// its level (one less if it starts full, as the clock that starts full takes no word).
-    /// So the decoder runs over that sequence directly and the FIFO is brought up to date
-    /// once, at the end.
+    /// True when the FIFO holds a word in every clock from now on while the host presents
+    /// one every clock (a FIFO that starts full takes no word in that clock, so it must hold
+    /// two: a FIFO of one word is empty in the next clock).
+    #[inline(always)]
+    fn fifo_keeps_a_word(chip: &Chip) -> bool {
+        chip.fifo_len > usize::from(chip.fifo_len == chip.fifo.len())
+    }
+
+    /// `k` clocks of the front end inside a stretch (see [`Chip::stretch`]): clock by clock
+    /// until [`Driver::decode_run`] applies, then that run, then the blocked rest.
     fn front_stretch(&mut self, chip: &mut Chip, k: u64) {
         let mut i = 0;
         loop {
@@ -1151,10 +1158,7 @@ impl Driver<'_> {
                 self.fill_blocked(chip, k - i);
                 return;
             }
-            // The FIFO must hold a word in every clock: a FIFO of one word that starts full
-            // is empty in the next clock.
-            let keeps_a_word = chip.fifo_len > usize::from(chip.fifo_len == chip.fifo.len());
-            if keeps_a_word && (self.words.len() - self.next) as u64 >= k - i {
+            if Self::fifo_keeps_a_word(chip) && (self.words.len() - self.next) as u64 >= k - i {
                 break;
             }
             let bus = self.bus();
@@ -1164,37 +1168,104 @@ impl Driver<'_> {
             self.next += usize::from(accepted);
             i += 1;
         }
-        let n = k - i;
+        let n = (k - i) as usize;
+        let b = self.decode_run(chip, n, false);
+        if b < n {
+            // Blocked from here to the end of the stretch.
+            self.fill_blocked(chip, (n - b) as u64);
+        }
+    }
+
+    /// Up to `max` clocks of a drained chip (array idle, span queue and pipeline empty) whose
+    /// front end decodes: every clock a stall of the array, until the clock in which the
+    /// decoder queues a span. Returns the clocks simulated; 0 when [`Driver::decode_run`]
+    /// does not apply (the caller steps the clock).
+    fn front_idle(&mut self, chip: &mut Chip, max: u64) -> u64 {
+        if !Self::fifo_keeps_a_word(chip) {
+            return 0;
+        }
+        let n = max.min((self.words.len() - self.next) as u64) as usize;
+        let b = self.decode_run(chip, n, true);
+        chip.counters.stall_clocks += b as u64;
+        b as u64
+    }
+
+    /// Up to `n` clocks of the front end in which the FIFO keeps a word in every clock and the
+    /// host presents one every clock (the caller checks both). Until the decoder blocks, the
+    /// decoder takes one word a clock and the words it takes are the FIFO's, in order,
+    /// followed by the host's: the FIFO keeps its level (one less if it starts full). So the
+    /// decoder runs over that sequence directly and the FIFO is brought up to date once, at
+    /// the end. `drained`: the chip is drained (TABLE and FRAME go ahead), and the run ends
+    /// after the clock that queues a span; otherwise the array is busy and the span queue
+    /// does not shrink. Returns the clocks simulated: `n`, or fewer when the decoder blocks
+    /// (not counted) or a span is queued (counted).
+    #[inline(always)]
+    fn decode_run(&mut self, chip: &mut Chip, n: usize, drained: bool) -> usize {
         let (l0, d, head) = (chip.fifo_len, chip.fifo.len(), chip.fifo_head);
         let bus_mask = chip.bus_mask;
         let starts_full = usize::from(l0 == d);
         let (clocks0, words0) = (chip.counters.clocks, chip.counters.words);
+        // The word the decoder sees in the run's clock j.
+        let word = |fifo: &[u64], j: usize| -> u64 {
+            if j < l0 {
+                let s = head + j;
+                fifo[if s >= d { s - d } else { s }]
+            } else {
+                self.words[self.next + j - l0] & bus_mask
+            }
+        };
         let mut b = 0usize;
-        while (b as u64) < n {
+        while b < n {
+            // The data words of a command (all but a SPAN's last) never wait, never flag an
+            // error and never queue a span: straight into the pending bank.
+            let (pos, end) = match chip.dec {
+                Dec::Span { pos, end } => (pos as usize, end as usize - 1),
+                Dec::Tri { pos, end } => (pos as usize, end as usize),
+                Dec::Idle => (0, 0),
+            };
+            if pos < end {
+                let m = (end - pos).min(n - b);
+                for j in 0..m {
+                    let f = chip.sched[pos + j];
+                    chip.field(f, word(&chip.fifo, b + j));
+                }
+                b += m;
+                let pos = (pos + m) as u16;
+                chip.dec = match chip.dec {
+                    Dec::Span { end, .. } => Dec::Span { pos, end },
+                    Dec::Tri { end, .. } if pos < end => Dec::Tri { pos, end },
+                    _ => Dec::Idle,
+                };
+                if b == n {
+                    break;
+                }
+            }
             // The counters as of this clock's start, where an error flag records its place.
             chip.counters.clocks = clocks0 + b as u64;
             chip.counters.words = words0 + b.saturating_sub(starts_full) as u64;
-            // The word the decoder sees in the run's clock b.
-            let w = if b < l0 {
-                let s = head + b;
-                chip.fifo[if s >= d { s - d } else { s }]
-            } else {
-                self.words[self.next + b - l0] & bus_mask
-            };
+            let w = word(&chip.fifo, b);
             let full0 = chip.q_len == chip.queue.len();
-            if !chip.decode(w, full0, false) {
+            if !chip.decode(w, full0, drained) {
                 break;
             }
             b += 1;
+            if drained && chip.q_len > 0 {
+                break;
+            }
         }
         chip.counters.clocks = clocks0;
         chip.counters.words = words0;
         if b > 0 {
             // The b clocks: the FIFO took a word in each but the first when it started full.
             let pushed = b - starts_full;
-            for idx in b.max(l0)..l0 + pushed {
-                let s = (head + idx) % d;
-                chip.fifo[s] = self.words[self.next + idx - l0] & bus_mask;
+            let first = b.max(l0);
+            let mut s = (head + first) % d;
+            for &w in &self.words[self.next + first - l0..self.next + pushed] {
+                chip.fifo[s] = w & bus_mask;
+                s += 1;
+                if s == d {
+                    s = 0;
+                }
             }
             chip.fifo_head = (head + b) % d;
             chip.fifo_len = l0 - starts_full;
@@ -1203,10 +1274,7 @@ impl Driver<'_> {
             chip.counters.bus_wait_clocks += starts_full as u64;
             chip.counters.clocks += b as u64;
         }
-        if (b as u64) < n {
-            // Blocked from here to the end of the stretch.
-            self.fill_blocked(chip, n - b as u64);
-        }
+        b
     }
 
     fn run_fast(&mut self, chip: &mut Chip, clocks: u64) -> bool {
@@ -1221,7 +1289,16 @@ impl Driver<'_> {
                 chip.array_stretch(k);
                 self.front_stretch(chip, k);
                 left -= k;
-            } else {
+                continue;
+            }
+            if chip.drained() && left > 2 {
+                let n = self.front_idle(chip, left - 1);
+                if n > 0 {
+                    left -= n;
+                    continue;
+                }
+            }
+            {
                 let bus = self.bus();
                 if chip.step(bus) {
                     self.next += 1;
