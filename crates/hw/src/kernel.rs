@@ -2,14 +2,15 @@
 //! as the stage functions of the crate root clock by clock.
 
 use super::{
-    output, step_channel, wrap_add, write_pixel, Cfg, Counters, Mem, Pipe, REGS_PER_CHANNEL,
+    output, step_channel, wrap_add, write_pixel, Cfg, Counters, Mem, Pipe, Stage2, Stage3,
+    REGS_PER_CHANNEL,
 };
 
 /// `k` clocks of stages 3, 2 and 1 inside one span, on scalar locals: the same arithmetic as
 /// [`stage3`], [`stage2`] and [`stage1`] (shared through [`output`], [`write_pixel`] and
-/// [`wrap_add`]), with the mode's constants hoisted. Requires that every pixel in the pipeline
-/// registers belongs to the active span, that the span stays inside the frame, and that the
-/// span does not end within the `k` clocks.
+/// [`wrap_add`]), with the mode's constants hoisted. Requires that the span and the pixels in
+/// the pipeline registers (which may still be the last span's) stay inside the frame, and that
+/// the span does not end within the `k` clocks.
 ///
 /// The adder patterns of the built-in modes get their own compiled copy (the masks as
 /// constants); any other pattern a spec defines runs the generic copy.
@@ -63,7 +64,6 @@ fn kernel<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u
     let mut pixels = 0u64;
     // The writer's counters, kept local so that the loop holds them in registers.
     let mut wc = Counters::default();
-    let mut q3_loaded = false;
     let mut left = k;
     while left > 0 {
         // A run of whole pixels, at a state between pixels where the loop's pattern repeats:
@@ -79,7 +79,7 @@ fn kernel<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u
         };
         if !generic && bulk {
             if q3.valid {
-                write_pixel(mem, q3.x, y, q3.zq, q3.pix, &mut wc);
+                write_pixel(mem, q3.x, q3.y, q3.zq, q3.pix, &mut wc);
             }
             // Clocks of the run; the pixels the array starts in it; the ones written in it.
             let clocks = if TWO { left & !1 } else { left };
@@ -87,8 +87,9 @@ fn kernel<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u
             let direct = if TWO { started - 1 } else { started - 2 };
             if !TWO {
                 // The register's pixel: shaded and written now.
-                let (_, _, pix, zq) = output(cfg, table, q2.fd, q2.fs, q2.z, specular, ambient);
-                write_pixel(mem, q2.x, y, zq, pix, &mut wc);
+                let s = q2;
+                let (_, _, pix, zq) = output(cfg, table, s.fd, s.fs, s.z, s.specular, s.ambient);
+                write_pixel(mem, s.x, s.y, zq, pix, &mut wc);
             }
             let base = y as usize * mem.w as usize + x as usize;
             let end = base + direct as usize;
@@ -109,15 +110,23 @@ fn kernel<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u
                 let (_, _, pix, zq) = output(cfg, table, dr[0], sr[0], z, specular, ambient);
                 (pix, zq)
             };
-            q3.valid = true;
-            q3.x = x;
-            q3.zq = zq;
-            q3.pix = pix;
-            q3_loaded = true;
-            q2.x = x;
-            q2.z = z;
-            q2.fd = dr[0];
-            q2.fs = sr[0];
+            q3 = Stage3 {
+                valid: true,
+                x,
+                y,
+                zq,
+                pix,
+            };
+            q2 = Stage2 {
+                valid: false,
+                x,
+                y,
+                z,
+                fd: dr[0],
+                fs: sr[0],
+                specular,
+                ambient,
+            };
             step_channel(&mut dr, D0, sh_d);
             step_channel(&mut sr, S0, sh_s);
             if TWO {
@@ -142,24 +151,36 @@ fn kernel<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u
             left -= clocks;
             continue;
         }
+        // One clock: the pipeline registers may still hold the last span's pixels, so each
+        // carries its own y, mode and ambient (as in the stage functions).
         left -= 1;
         if q3.valid {
-            write_pixel(mem, q3.x, y, q3.zq, q3.pix, &mut wc);
+            write_pixel(mem, q3.x, q3.y, q3.zq, q3.pix, &mut wc);
         }
         q3.valid = q2.valid;
         if q2.valid {
-            let (_, _, pix, zq) = output(cfg, table, q2.fd, q2.fs, q2.z, specular, ambient);
-            q3.x = q2.x;
-            q3.zq = zq;
-            q3.pix = pix;
-            q3_loaded = true;
+            let s = q2;
+            let (_, _, pix, zq) = output(cfg, table, s.fd, s.fs, s.z, s.specular, s.ambient);
+            q3 = Stage3 {
+                valid: true,
+                x: s.x,
+                y: s.y,
+                zq,
+                pix,
+            };
         }
         q2.valid = ph == 0;
         if ph == 0 {
-            q2.x = x;
-            q2.z = z;
-            q2.fd = dr[0];
-            q2.fs = sr[0];
+            q2 = Stage2 {
+                valid: true,
+                x,
+                y,
+                z,
+                fd: dr[0],
+                fs: sr[0],
+                specular,
+                ambient,
+            };
             pixels += 1;
         }
         if generic {
@@ -181,16 +202,6 @@ fn kernel<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u
         } else {
             ph += 1;
         }
-    }
-    // The fields the loop holds constant, where it loaded the register (an invalid pipeline
-    // register keeps its old fields, as in the stage functions).
-    if pixels > 0 {
-        q2.y = y;
-        q2.specular = specular;
-        q2.ambient = ambient;
-    }
-    if q3_loaded {
-        q3.y = y;
     }
     p.act.regs = [dr[0], dr[1], dr[2], dr[3], sr[0], sr[1], sr[2], sr[3]];
     p.act.x = x;

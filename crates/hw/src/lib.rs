@@ -221,6 +221,14 @@ enum Dec {
     },
 }
 
+/// A run of command words: `Fifo(slot, n)`, n words of the FIFO's ring from a slot (no wrap);
+/// `Host(words)`, words still with the host.
+#[derive(Clone, Copy)]
+enum Piece<'a> {
+    Fifo(usize, usize),
+    Host(&'a [u64]),
+}
+
 /// Constants of the datapath derived from the spec once, at construction.
 #[derive(Debug, Clone, Copy)]
 struct Cfg {
@@ -476,6 +484,9 @@ impl Chip {
         let value_fields = |out: &mut Vec<Field>, target: Target, load: shadelsi_spec::Load| {
             let n = spec.words_for(load.carried.width);
             for k in 0..n {
+                // A value is at most 64 bits (the spec checks it), so every word's shift is
+                // below 64.
+                debug_assert!(k * bw < 64);
                 out.push(Field {
                     target,
                     shift: k * bw,
@@ -875,16 +886,16 @@ impl Chip {
             h: self.frame_h,
         };
         let (p, cfg, table, c) = (&mut self.p, &self.cfg, &self.table[..], &mut self.counters);
-        // Plain clocks flush the previous span's pixels out of the pipeline registers (two
-        // clocks), and step a stretch too short to repay the kernel's set-up; from then on
-        // every pixel in flight belongs to this span (same y, mode, ambient).
-        let head = if k <= SHORT_STRETCH { k } else { 2 };
-        for _ in 0..head {
-            stage3(p, &mut mem, c);
-            stage2(p, cfg, table);
-            stage1(p, cfg, c);
+        if k <= SHORT_STRETCH {
+            // Too short to repay the kernel's set-up.
+            for _ in 0..k {
+                stage3(p, &mut mem, c);
+                stage2(p, cfg, table);
+                stage1(p, cfg, c);
+            }
+            return;
         }
-        span_kernel(p, cfg, table, &mut mem, c, k - head);
+        span_kernel(p, cfg, table, &mut mem, c, k);
     }
 
     /// Decode one word; returns whether it was consumed this clock.
@@ -1005,6 +1016,35 @@ impl Chip {
         }
     }
 
+    /// The data words of a command from schedule position `pos` on, from the FIFO's ring or
+    /// from the host (masked to the bus width, as the FIFO masks what it takes), as
+    /// [`Chip::field`] takes them one a clock.
+    #[inline(always)]
+    fn data_words(&mut self, pos: usize, words: Piece, bus_mask: u64) {
+        let words = match words {
+            Piece::Fifo(s, n) => &self.fifo[s..s + n],
+            Piece::Host(w) => w,
+        };
+        let sched = &self.sched[pos..pos + words.len()];
+        let mut acc = self.acc;
+        for (f, &w) in sched.iter().zip(words) {
+            // A field's shift is below 64 (a value is at most 64 bits: see `Chip::new`).
+            acc |= (w & bus_mask) << f.shift;
+            if f.last {
+                let v = (acc & f.carried_mask) << f.load_shift;
+                acc = 0;
+                let value = ((v << f.ext_sh) as i64) >> f.ext_sh;
+                match f.target {
+                    Target::Reg(r) => self.pend.regs[r as usize] = value,
+                    Target::Z => self.pend.z = value,
+                    Target::Dz => self.pend.dz = value,
+                    Target::Count => self.pend.count = v as u32,
+                }
+            }
+        }
+        self.acc = acc;
+    }
+
     #[inline(always)]
     fn field(&mut self, f: Field, w: u64) {
         if f.shift < 64 {
@@ -1027,7 +1067,7 @@ impl Chip {
 }
 
 /// Stretches up to this many clocks are stepped in place by the stage functions.
-const SHORT_STRETCH: u64 = 8;
+const SHORT_STRETCH: u64 = 3;
 
 /// One adder of the array: two's-complement sum of two registers at width `64 - sh`, wrapping
 /// (the carry out of the top bit is dropped). `sh` is `64 - width`.
@@ -1225,10 +1265,19 @@ impl Driver<'_> {
             };
             if pos < end {
                 let m = (end - pos).min(n - b);
-                for j in 0..m {
-                    let f = chip.sched[pos + j];
-                    chip.field(f, word(&chip.fifo, b + j));
-                }
+                // Words b..b+m: from the FIFO (at most two pieces of its ring), then the host's.
+                let in_fifo = l0.saturating_sub(b).min(m);
+                let s = head + b.min(l0);
+                let s = if s >= d { s - d } else { s };
+                let first = in_fifo.min(d - s);
+                chip.data_words(pos, Piece::Fifo(s, first), bus_mask);
+                chip.data_words(pos + first, Piece::Fifo(0, in_fifo - first), bus_mask);
+                let from = self.next + (b + in_fifo).saturating_sub(l0);
+                chip.data_words(
+                    pos + in_fifo,
+                    Piece::Host(&self.words[from..from + (m - in_fifo)]),
+                    bus_mask,
+                );
                 b += m;
                 let pos = (pos + m) as u16;
                 chip.dec = match chip.dec {
@@ -1258,14 +1307,17 @@ impl Driver<'_> {
         if b > 0 {
             // The b clocks: the FIFO took a word in each but the first when it started full.
             let pushed = b - starts_full;
+            // The words still in the FIFO at the end, from the slot after the last kept one
+            // (the ring in at most two pieces).
             let first = b.max(l0);
-            let mut s = (head + first) % d;
-            for &w in &self.words[self.next + first - l0..self.next + pushed] {
-                chip.fifo[s] = w & bus_mask;
-                s += 1;
-                if s == d {
-                    s = 0;
-                }
+            let src = &self.words[self.next + first - l0..self.next + pushed];
+            let s = (head + first) % d;
+            let (a, rest) = src.split_at(src.len().min(d - s));
+            for (slot, &w) in chip.fifo[s..s + a.len()].iter_mut().zip(a) {
+                *slot = w & bus_mask;
+            }
+            for (slot, &w) in chip.fifo[..rest.len()].iter_mut().zip(rest) {
+                *slot = w & bus_mask;
             }
             chip.fifo_head = (head + b) % d;
             chip.fifo_len = l0 - starts_full;
