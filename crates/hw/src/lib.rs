@@ -1066,6 +1066,18 @@ impl Chip {
     }
 }
 
+/// Slot `i` of a ring of `d` slots (`i % d`, without the division while `i < 2d`).
+#[inline(always)]
+fn ring(i: usize, d: usize) -> usize {
+    if i < d {
+        i
+    } else if i < 2 * d {
+        i - d
+    } else {
+        i % d
+    }
+}
+
 /// Stretches up to this many clocks are stepped in place by the stage functions.
 const SHORT_STRETCH: u64 = 3;
 
@@ -1311,7 +1323,7 @@ impl Driver<'_> {
             // (the ring in at most two pieces).
             let first = b.max(l0);
             let src = &self.words[self.next + first - l0..self.next + pushed];
-            let s = (head + first) % d;
+            let s = ring(head + first, d);
             let (a, rest) = src.split_at(src.len().min(d - s));
             for (slot, &w) in chip.fifo[s..s + a.len()].iter_mut().zip(a) {
                 *slot = w & bus_mask;
@@ -1319,7 +1331,7 @@ impl Driver<'_> {
             for (slot, &w) in chip.fifo[..rest.len()].iter_mut().zip(rest) {
                 *slot = w & bus_mask;
             }
-            chip.fifo_head = (head + b) % d;
+            chip.fifo_head = ring(head + b, d);
             chip.fifo_len = l0 - starts_full;
             self.next += pushed;
             chip.counters.words += pushed as u64;
