@@ -1019,7 +1019,7 @@ impl Chip {
     /// The data words of a command from schedule position `pos` on, from the FIFO's ring or
     /// from the host (masked to the bus width, as the FIFO masks what it takes), as
     /// [`Chip::field`] takes them one a clock.
-    #[inline(always)]
+    #[inline(never)]
     fn data_words(&mut self, pos: usize, words: Piece, bus_mask: u64) {
         let words = match words {
             Piece::Fifo(s, n) => &self.fifo[s..s + n],
@@ -1283,13 +1283,14 @@ impl Driver<'_> {
                 let s = if s >= d { s - d } else { s };
                 let first = in_fifo.min(d - s);
                 chip.data_words(pos, Piece::Fifo(s, first), bus_mask);
-                chip.data_words(pos + first, Piece::Fifo(0, in_fifo - first), bus_mask);
-                let from = self.next + (b + in_fifo).saturating_sub(l0);
-                chip.data_words(
-                    pos + in_fifo,
-                    Piece::Host(&self.words[from..from + (m - in_fifo)]),
-                    bus_mask,
-                );
+                if first < in_fifo {
+                    chip.data_words(pos + first, Piece::Fifo(0, in_fifo - first), bus_mask);
+                }
+                if in_fifo < m {
+                    let from = self.next + (b + in_fifo).saturating_sub(l0);
+                    let host = &self.words[from..from + (m - in_fifo)];
+                    chip.data_words(pos + in_fifo, Piece::Host(host), bus_mask);
+                }
                 b += m;
                 let pos = (pos + m) as u16;
                 chip.dec = match chip.dec {
