@@ -6,7 +6,8 @@
 //! nothing of files or trace formats: it hands a per-clock snapshot of its signals to an optional
 //! [`Probe`]. With [`NoProbe`] the clock loop has no allocation, no dynamic dispatch and no
 //! formatting, and [`Driver::run`] simulates the array and the front end apart while a span is in
-//! the array (a fast path proven equal to stepping clock by clock by `tests/fast_path.rs`).
+//! the array, and runs the decoder over a batch of words while the array waits for one (a fast
+//! path proven equal to stepping clock by clock by `tests/fast_path.rs`).
 //!
 //! This crate must not depend on the scene, setup, reference, trace or CLI crates.
 
@@ -1118,8 +1119,10 @@ impl<'a> Driver<'a> {
     /// With a probe every clock is a [`Chip::step_probed`]. Without one ([`NoProbe`]) the
     /// same clocks are simulated in stretches: while a span is in the array, the array and
     /// the front end do not interact until the span's last clock, so each is run for the
-    /// stretch on its own. The results (frame buffer, counters, status, every register) are
-    /// the same as clock-by-clock stepping; `tests/fast_path.rs` checks it.
+    /// stretch on its own (the array's pixels in whole-pixel runs, the decoder over the
+    /// stretch's words in one pass); while the drained array waits for a span, the decoder's
+    /// clocks run as one such pass. The results (frame buffer, counters, status, every
+    /// register) are the same as clock-by-clock stepping; `tests/fast_path.rs` checks it.
     #[inline]
     pub fn run<P: Probe>(&mut self, chip: &mut Chip, probe: &mut P, clocks: u64) -> bool {
         if !P::ENABLED {
