@@ -1026,21 +1026,14 @@ impl Chip {
             Piece::Fifo(s, n) => &self.fifo[s..s + n],
             Piece::Host(w) => w,
         };
-        let sched = &self.sched[pos..pos + words.len()];
+        let (sched, pend) = (&self.sched[pos..pos + words.len()], &mut self.pend);
         let mut acc = self.acc;
         for (f, &w) in sched.iter().zip(words) {
             // A field's shift is below 64 (a value is at most 64 bits: see `Chip::new`).
             acc |= (w & bus_mask) << f.shift;
             if f.last {
-                let v = (acc & f.carried_mask) << f.load_shift;
+                load(pend, f, acc);
                 acc = 0;
-                let value = ((v << f.ext_sh) as i64) >> f.ext_sh;
-                match f.target {
-                    Target::Reg(r) => self.pend.regs[r as usize] = value,
-                    Target::Z => self.pend.z = value,
-                    Target::Dz => self.pend.dz = value,
-                    Target::Count => self.pend.count = v as u32,
-                }
             }
         }
         self.acc = acc;
@@ -1051,19 +1044,25 @@ impl Chip {
         if f.shift < 64 {
             self.acc |= w << f.shift;
         }
-        if !f.last {
-            return;
+        if f.last {
+            load(&mut self.pend, &f, self.acc);
+            self.acc = 0;
         }
-        // The carried bits are the top bits of the register; the bits below load as zero.
-        let v = (self.acc & f.carried_mask) << f.load_shift;
-        self.acc = 0;
-        let value = ((v << f.ext_sh) as i64) >> f.ext_sh;
-        match f.target {
-            Target::Reg(r) => self.pend.regs[r as usize] = value,
-            Target::Z => self.pend.z = value,
-            Target::Dz => self.pend.dz = value,
-            Target::Count => self.pend.count = v as u32,
-        }
+    }
+}
+
+/// A value's last word is in: the value assembled in `acc` goes to its register in the
+/// pending bank. The carried bits are the top bits of the register; the bits below load as
+/// zero.
+#[inline(always)]
+fn load(pend: &mut Bank, f: &Field, acc: u64) {
+    let v = (acc & f.carried_mask) << f.load_shift;
+    let value = ((v << f.ext_sh) as i64) >> f.ext_sh;
+    match f.target {
+        Target::Reg(r) => pend.regs[r as usize] = value,
+        Target::Z => pend.z = value,
+        Target::Dz => pend.dz = value,
+        Target::Count => pend.count = v as u32,
     }
 }
 
