@@ -2,7 +2,7 @@
 
 use crate::fields::Fields;
 use crate::num::{write_u64, Dst, MAX_DEC};
-use crate::out::{append, Chunk, Pipe, Record, Records};
+use crate::out::{Chunk, Pipe, Record, Records};
 use crate::{TraceError, Window};
 use shadelsi_hw::{Probe, Signal};
 use std::io::{self, Write};
@@ -38,24 +38,9 @@ impl Record for CsvRecords {
 }
 
 impl Records for CsvRecords {
-    const MONOTONIC: bool = false;
-
     fn start(&mut self, out: &mut Chunk) {
         out.put(&self.header);
     }
-
-    fn format(
-        &mut self,
-        clocks: &[u64],
-        values: &[u64],
-        width: usize,
-        _: Option<&[u64]>,
-        out: &mut Chunk,
-    ) {
-        append(self, out, clocks, values, width);
-    }
-
-    fn end(&mut self, _: Option<u64>, _: &mut Chunk) {}
 }
 
 /// Append a CSV field, quoted when it holds a comma, a quote or a line break.

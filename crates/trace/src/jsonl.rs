@@ -2,7 +2,7 @@
 
 use crate::fields::Fields;
 use crate::num::{write_u64, Dst, MAX_DEC};
-use crate::out::{append, Chunk, Pipe, Record, Records};
+use crate::out::{Pipe, Record, Records};
 use crate::{TraceError, Window};
 use shadelsi_hw::{Probe, Signal};
 use std::io::{self, Write};
@@ -41,24 +41,8 @@ impl Record for JsonlRecords {
     }
 }
 
-impl Records for JsonlRecords {
-    const MONOTONIC: bool = false;
-
-    fn start(&mut self, _: &mut Chunk) {}
-
-    fn format(
-        &mut self,
-        clocks: &[u64],
-        values: &[u64],
-        width: usize,
-        _: Option<&[u64]>,
-        out: &mut Chunk,
-    ) {
-        append(self, out, clocks, values, width);
-    }
-
-    fn end(&mut self, _: Option<u64>, _: &mut Chunk) {}
-}
+/// Independent records, nothing before or after them: the defaults.
+impl Records for JsonlRecords {}
 
 /// The keys, each padded to whole chunks and copied chunk by chunk.
 #[derive(Clone)]

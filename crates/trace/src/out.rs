@@ -60,11 +60,14 @@ impl Chunk {
 /// Batches are not all formatted by the same formatter: the calling thread formats a batch
 /// itself (with its own clone) while the worker is behind. So the text of a batch may depend
 /// only on its clocks and values and on the values of the record before it.
-pub(crate) trait Records: Clone + Send + 'static {
+///
+/// The defaults are a format of independent records (one [`Record`] per clock) with nothing
+/// before or after them.
+pub(crate) trait Records: Record + Clone + Send + 'static {
     /// True when a clock not after the last one is dropped (not formatted).
-    const MONOTONIC: bool;
+    const MONOTONIC: bool = false;
     /// Append what precedes the first record.
-    fn start(&mut self, out: &mut Chunk);
+    fn start(&mut self, _out: &mut Chunk) {}
     /// Append the records of `clocks`, whose values (`width` selected signals each, in order)
     /// are `values`, to `out`; `prev` holds the values of the record before them, `None`
     /// before the first record.
@@ -73,11 +76,13 @@ pub(crate) trait Records: Clone + Send + 'static {
         clocks: &[u64],
         values: &[u64],
         width: usize,
-        prev: Option<&[u64]>,
+        _prev: Option<&[u64]>,
         out: &mut Chunk,
-    );
+    ) {
+        append(self, out, clocks, values, width);
+    }
     /// Append what follows the last record; `last` is the last clock formatted, if any.
-    fn end(&mut self, last: Option<u64>, out: &mut Chunk);
+    fn end(&mut self, _last: Option<u64>, _out: &mut Chunk) {}
 }
 
 /// One record per clock, written from position 0 of a [`Dst`].

@@ -1,6 +1,9 @@
 //! Long traces: many batches, formatted partly on the sinks' worker thread. The text must be
 //! what a plain clock-by-clock formatting gives, in order, whatever thread formatted it.
 
+mod common;
+
+use common::Failing;
 use shadelsi_hw::{Probe, Signal};
 use shadelsi_spec::mask;
 use shadelsi_trace::{signed_value, vcd_id, CsvSink, JsonlSink, Sink, VcdSink, Window};
@@ -218,25 +221,6 @@ fn long_vcd_is_the_plain_dump() {
         let text = String::from_utf8(sink.finish().unwrap()).unwrap();
         let want = vcd_plain(&vcd_header(&window), &kept, &sel, window.clocks.start);
         assert!(text == want, "VCD differs for {window:?}");
-    }
-}
-
-/// A writer that fails once `left` bytes are written.
-struct Failing {
-    left: usize,
-}
-
-impl Write for Failing {
-    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        if self.left == 0 {
-            return Err(io::Error::other("disk full"));
-        }
-        let n = buf.len().min(self.left);
-        self.left -= n;
-        Ok(n)
-    }
-    fn flush(&mut self) -> io::Result<()> {
-        Ok(())
     }
 }
 

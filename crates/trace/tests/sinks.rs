@@ -4,7 +4,6 @@ mod common;
 
 use common::*;
 use shadelsi_trace::{signed_value, CsvSink, Format, JsonlSink, Sink, TraceError, Window};
-use std::io;
 use std::path::Path;
 
 fn csv(window: &Window) -> String {
@@ -131,25 +130,6 @@ fn bad_windows_and_filters_error() {
     // A prefix that is not a whole scope part is not a scope.
     let w = Window::all().with_signals(["arr"]);
     assert!(JsonlSink::for_chip(Vec::new(), &chip(), &w).is_err());
-}
-
-/// A writer that fails after `left` bytes.
-struct Failing {
-    left: usize,
-}
-
-impl io::Write for Failing {
-    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        if self.left == 0 {
-            return Err(io::Error::other("disk full"));
-        }
-        let n = buf.len().min(self.left);
-        self.left -= n;
-        Ok(n)
-    }
-    fn flush(&mut self) -> io::Result<()> {
-        Ok(())
-    }
 }
 
 #[test]

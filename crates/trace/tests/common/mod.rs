@@ -97,3 +97,22 @@ pub fn parse_csv(text: &str) -> (Vec<String>, Vec<(u64, Vec<i128>)>) {
         .collect();
     (header[1..].to_vec(), rows)
 }
+
+/// A writer that fails after `left` bytes.
+pub struct Failing {
+    pub left: usize,
+}
+
+impl std::io::Write for Failing {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if self.left == 0 {
+            return Err(std::io::Error::other("disk full"));
+        }
+        let n = buf.len().min(self.left);
+        self.left -= n;
+        Ok(n)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
