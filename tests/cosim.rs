@@ -404,6 +404,13 @@ fn edge_stimulus(spec: &Spec) -> Stimulus {
     ] {
         e.op(o.table, (addr << te) | v);
     }
+    // TABLE_PAIR: the pointer wraps after the last TABLE (8191 + 1), then pairs at the end of
+    // the table: 4094/4095 in, 4096/4097 and 4098/4099 out (addr error, pointer still moves).
+    e.op(o.table_pair, (0x0aa << te) | 0x055);
+    e.op(o.table, (4093 << te) | 0x321);
+    for k in 0..3u64 {
+        e.op(o.table_pair, ((0x100 + k) << te) | (0x200 + k));
+    }
     e.op(o.ambient, 0x0f0);
     e.op(o.mode, u64::from(quad));
     // TRI quad2: dz, d.d2, s.d2 (small positive steps).
@@ -548,7 +555,11 @@ fn random_stimulus(spec: &Spec, seed: u64, commands: usize) -> Stimulus {
                 1 => rnd() % 8192,
                 _ => 3000 + rnd() % 1100,
             };
-            e.op(o.table, (addr << te) | (rnd() & 0xfff));
+            if rnd() % 2 == 0 {
+                e.op(o.table, (addr << te) | (rnd() & 0xfff));
+            } else {
+                e.op(o.table_pair, rnd() & 0xff_ffff);
+            }
         } else if r < 85 {
             let (w, h) = (1 + rnd() % 30, 1 + rnd() % 14);
             let fr = e.xy(w, h);

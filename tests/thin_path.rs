@@ -72,3 +72,35 @@ fn model_matches_float_evaluation_within_one_lsb() {
         assert!(worst <= 1, "{method}: worst error {worst} LSB");
     }
 }
+
+#[test]
+fn the_setups_table_load_leaves_the_chips_table_equal_to_the_power_table() {
+    use shadelsi_hw::{run, Chip, NoProbe};
+    use shadelsi_setup::{power_table, Encoder};
+    // The built-in table (4,097 entries: TABLE, then 2,048 pairs), and the first 2 and 4
+    // entries, whose odd last entry goes as a second TABLE (no legal spec has such a table:
+    // 2^t + 1 is odd).
+    let spec = Spec::builtin();
+    let mat = Material {
+        ambient: 0.1,
+        diffuse: 0.7,
+        specular: 0.5,
+        shininess: 12.0,
+        ramp: None,
+    };
+    let table = power_table(&spec, &mat);
+    assert_eq!(table.len(), spec.output.table_len());
+    for t in [&table[..], &table[..2], &table[..4]] {
+        let mut e = Encoder::new(&spec);
+        e.power_table(t);
+        let words = e.into_words();
+        assert_eq!(words.len(), 1 + (t.len() - 1).div_ceil(2));
+        let mut chip = Chip::new(&spec, 1, 1);
+        let r = run(&mut chip, &words, &mut NoProbe, None);
+        assert_eq!(r.status.errors, 0, "{}", r.status.describe());
+        assert_eq!(&chip.power_table()[..t.len()], t);
+        assert!(chip.power_table()[t.len()..].iter().all(|&v| v == 0));
+        // One word a clock: word i is taken in clock i and decoded in clock i + 1.
+        assert_eq!(r.counters.clocks, words.len() as u64 + 1);
+    }
+}

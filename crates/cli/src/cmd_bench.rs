@@ -175,7 +175,7 @@ pub fn run(a: Args) -> Result<()> {
                     .collect();
                 // Pixels per clock of the shading pass alone: without the power-table loads,
                 // which a frame sequence pays once per material change, not per frame.
-                let table_words = st.stats.table_loads as u64 * spec.output.table_len() as u64;
+                let table_words = st.stats.table_words as u64;
                 let shading_clocks = r.counters.clocks.saturating_sub(table_words);
                 scenes.push(json!({
                     "scene": name, "method": m.name(), "modes": modes,

@@ -33,8 +33,8 @@ pub mod err {
     pub const MODE: u32 = 1 << 2;
     /// A SPAN with a pixel count of 0 or above `frame.max_span`. The span is dropped.
     pub const SPAN: u32 = 1 << 3;
-    /// A pixel outside the frame set by FRAME, or a FRAME larger than the frame-buffer memory.
-    /// The write is dropped.
+    /// A pixel outside the frame set by FRAME, a FRAME larger than the frame-buffer memory, or
+    /// a TABLE or TABLE_PAIR address outside the power table. The write is dropped.
     pub const ADDR: u32 = 1 << 4;
     /// Number of flag bits.
     pub const BITS: u32 = 5;
@@ -201,6 +201,7 @@ enum Op {
     Mode,
     Ambient,
     Table,
+    TablePair,
     Tri,
     Span,
     SpanNext,
@@ -457,6 +458,8 @@ pub struct Chip {
     q_head: usize,
     q_len: usize,
     table: Vec<u32>,
+    /// The decoder's power-table pointer: the address of TABLE_PAIR's first entry.
+    tptr: u32,
     frame_w: u32,
     frame_h: u32,
     mem_w: u32,
@@ -569,6 +572,7 @@ impl Chip {
                     (o.tri, Op::Tri),
                     (o.span, Op::Span),
                     (o.span_next, Op::SpanNext),
+                    (o.table_pair, Op::TablePair),
                 ] {
                     k[code as usize] = op;
                 }
@@ -595,6 +599,7 @@ impl Chip {
             q_head: 0,
             q_len: 0,
             table: vec![0; o.table_len()],
+            tptr: 0,
             frame_w: mem_w,
             frame_h: mem_h,
             mem_w,
@@ -628,6 +633,7 @@ impl Chip {
         self.q_head = 0;
         self.q_len = 0;
         self.table.fill(0);
+        self.tptr = 0;
         self.frame_w = self.mem_w;
         self.frame_h = self.mem_h;
         self.fb.fill(0);
@@ -835,7 +841,7 @@ impl Chip {
     /// True when, inside a stretch (array busy, so not drained, and the span queue does not
     /// shrink), the decoder cannot take the word at the head of the FIFO this clock, nor in
     /// any later clock of the stretch: the word is the last of a SPAN and the span queue is
-    /// full, or it is a TABLE or FRAME header, which waits for the drain.
+    /// full, or it is a TABLE, TABLE_PAIR or FRAME header, which waits for the drain.
     #[inline(always)]
     fn front_blocked(&self) -> bool {
         if self.fifo_len == 0 {
@@ -846,7 +852,7 @@ impl Chip {
             Dec::Tri { .. } => false,
             Dec::Idle => {
                 let op = ((self.fifo[self.fifo_head] >> self.op_shift) & self.op_mask) as usize;
-                matches!(self.op_kind[op], Op::Table | Op::Frame)
+                matches!(self.op_kind[op], Op::Table | Op::TablePair | Op::Frame)
             }
         }
     }
@@ -856,7 +862,7 @@ impl Chip {
     /// frame. 0 when that does not hold.
     ///
     /// In such a stretch the two halves of the chip do not interact: the span switch happens
-    /// only on the span's last clock, a TABLE or FRAME command waits (the pipeline is not
+    /// only on the span's last clock, a TABLE, TABLE_PAIR or FRAME command waits (the pipeline is not
     /// drained), and the decoder writes only the pending bank and the tail of the span
     /// queue, which the array does not read.
     #[inline(always)]
@@ -950,13 +956,30 @@ impl Chip {
                             return false;
                         }
                         let data = w & self.table_entry_mask;
-                        let addr =
-                            ((w >> self.table_entry_bits) & mask(self.table_index_bits)) as usize;
-                        if addr < self.table.len() {
-                            self.table[addr] = data as u32;
+                        let addr = (w >> self.table_entry_bits) & mask(self.table_index_bits);
+                        if (addr as usize) < self.table.len() {
+                            self.table[addr as usize] = data as u32;
                         } else {
                             self.flag(err::ADDR);
                         }
+                        self.tptr = ((addr + 1) & mask(self.table_index_bits)) as u32;
+                    }
+                    Op::TablePair => {
+                        if !drained0 {
+                            return false;
+                        }
+                        // Entries at the pointer and the next address: one in each bank of
+                        // the even/odd-banked table, so both are written in one clock.
+                        let a = self.tptr as usize;
+                        if a + 1 < self.table.len() {
+                            self.table[a] = (w & self.table_entry_mask) as u32;
+                            self.table[a + 1] =
+                                ((w >> self.table_entry_bits) & self.table_entry_mask) as u32;
+                        } else {
+                            self.flag(err::ADDR);
+                        }
+                        self.tptr =
+                            ((u64::from(self.tptr) + 2) & mask(self.table_index_bits)) as u32;
                     }
                     Op::Frame => {
                         if !drained0 {
@@ -1249,7 +1272,7 @@ impl Driver<'_> {
     /// decoder takes one word a clock and the words it takes are the FIFO's, in order,
     /// followed by the host's: the FIFO keeps its level (one less if it starts full). So the
     /// decoder runs over that sequence directly and the FIFO is brought up to date once, at
-    /// the end. `drained`: the chip is drained (TABLE and FRAME go ahead), and the run ends
+    /// the end. `drained`: the chip is drained (TABLE, TABLE_PAIR and FRAME go ahead), and the run ends
     /// after the clock that queues a span; otherwise the array is busy and the span queue
     /// does not shrink. Returns the clocks simulated: `n`, or fewer when the decoder blocks
     /// (not counted) or a span is queued (counted).

@@ -29,6 +29,7 @@ pub enum SignalId {
     DecPop,
     DecQueued,
     DecErrors,
+    DecTptr,
     ArrayActive,
     ArrayMode,
     ArrayPhase,
@@ -73,6 +74,7 @@ pub(crate) fn build(spec: &Spec) -> Vec<Signal> {
         s("dec.pop", 1),
         s("dec.queued", spec.span_queue_bits()),
         s("dec.errors", err::BITS),
+        s("dec.tptr", o.table_index_bits()),
         s("array.active", 1),
         s("array.mode", spec.bus.mode_bits),
         s("array.phase", 1),
@@ -134,6 +136,7 @@ pub(crate) fn capture_state(chip: &Chip, out: &mut [u64; NSIG]) {
     out[S::DecLeft as usize] = left as u64;
     out[S::DecQueued as usize] = chip.q_len as u64;
     out[S::DecErrors as usize] = chip.status.errors as u64;
+    out[S::DecTptr as usize] = chip.tptr as u64;
     out[S::ArrayActive as usize] = chip.p.active as u64;
     out[S::ArrayMode as usize] = chip.p.act.mode as u64;
     out[S::ArrayPhase as usize] = chip.p.phase as u64;

@@ -437,3 +437,115 @@ fn a_span_before_any_mode_in_a_spec_without_mode_0_is_flagged_not_a_panic() {
     assert_ne!(r.status.errors & err::MODE, 0, "{}", r.status.describe());
     assert_eq!(r.counters.pixels, 0);
 }
+
+/// Records every clock's values of the named signals.
+struct Rows {
+    idx: Vec<usize>,
+    rows: Vec<Vec<u64>>,
+}
+impl Rows {
+    fn new(chip: &Chip, names: &[&str]) -> Self {
+        let find = |n: &str| chip.signals().iter().position(|s| s.name == *n).unwrap();
+        Rows {
+            idx: names.iter().map(|n| find(n)).collect(),
+            rows: vec![],
+        }
+    }
+}
+impl Probe for Rows {
+    fn clock(&mut self, _: u64, v: &[u64]) {
+        self.rows.push(self.idx.iter().map(|&i| v[i]).collect());
+    }
+}
+
+#[test]
+fn table_pair_writes_two_entries_at_the_pointer() {
+    let spec = Spec::builtin();
+    let len = spec.output.table_len() as u32;
+    let mut e = Enc::new(&spec);
+    // TABLE points the pointer past its address; each pair writes two entries and moves it 2.
+    e.table(10, 7).table_pair(100, 200).table_pair(300, 400);
+    let mut chip = Chip::new(&spec, 8, 1);
+    let mut rows = Rows::new(&chip, &["dec.tptr", "dec.pop"]);
+    let r = run(&mut chip, &e.words, &mut rows, None);
+    assert_eq!(r.status.errors, 0, "{}", r.status.describe());
+    let t = chip.power_table();
+    assert_eq!(&t[9..16], &[0, 7, 100, 200, 300, 400, 0]);
+    // The pointer after each decoded word, as the next clock's registered state (the run ends
+    // in the clock that decodes the last pair, so its 15 is in no snapshot).
+    let mut ptrs: Vec<u64> = rows.rows.iter().map(|r| r[0]).collect();
+    ptrs.dedup();
+    assert_eq!(ptrs, [0, 11, 13]);
+
+    // A pair whose second address is past the table is flagged and writes nothing; the pointer
+    // still moves. TABLE past the table flags too, and its pointer wraps at the field width.
+    let mut e = Enc::new(&spec);
+    e.table(len - 2, 1).table_pair(2, 3); // len - 1 and len - 1 + 1 = len: out
+    let mut chip = Chip::new(&spec, 8, 1);
+    let r = run(&mut chip, &e.words, &mut NoProbe, None);
+    assert_eq!(r.status.errors, err::ADDR);
+    assert_eq!(chip.power_table()[len as usize - 1], 0);
+    assert_eq!(chip.power_table()[len as usize - 2], 1);
+    let mut e = Enc::new(&spec);
+    e.table(len - 3, 1).table_pair(2, 3); // the last two entries: in
+    let mut chip = Chip::new(&spec, 8, 1);
+    let r = run(&mut chip, &e.words, &mut NoProbe, None);
+    assert_eq!(r.status.errors, 0);
+    assert_eq!(&chip.power_table()[len as usize - 3..], &[1, 2, 3]);
+    let top = (1u32 << spec.output.table_index_bits()) - 1;
+    let mut e = Enc::new(&spec);
+    e.table(top, 9).table_pair(5, 6);
+    let mut chip = Chip::new(&spec, 8, 1);
+    let r = run(&mut chip, &e.words, &mut NoProbe, None);
+    assert_eq!(r.status.errors, err::ADDR);
+    assert_eq!(&chip.power_table()[..3], &[5, 6, 0]);
+}
+
+#[test]
+fn a_table_loaded_in_pairs_costs_half_the_clocks_and_waits_for_the_drain() {
+    let spec = Spec::builtin();
+    let len = spec.output.table_len() as u32;
+    let table: Vec<u32> = (0..len).map(|i| (i * 7 + 3) % 4096).collect();
+    let mode = spec.mode_by_name("linear").unwrap();
+    let regs = loadable(&spec, [50.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let stream = |pairs: bool| {
+        let mut e = Enc::new(&spec);
+        e.frame(64, 1).mode(mode.code).tri(&mode, 0, &regs);
+        e.span(&mode, 0, 0, 40, 0, &regs);
+        e.table(0, table[0]);
+        if pairs {
+            for p in table[1..].chunks(2) {
+                e.table_pair(p[0], p[1]);
+            }
+        } else {
+            for (i, v) in table.iter().enumerate().skip(1) {
+                e.table(i as u32, *v);
+            }
+        }
+        e.words
+    };
+    let mut by_one = Chip::new(&spec, 64, 1);
+    let one = run(&mut by_one, &stream(false), &mut NoProbe, None);
+    let mut chip = Chip::new(&spec, 64, 1);
+    let mut rows = Rows::new(
+        &chip,
+        &["dec.tptr", "array.active", "out.valid", "wr.valid"],
+    );
+    let two = run(&mut chip, &stream(true), &mut rows, None);
+    assert_eq!(one.status.errors | two.status.errors, 0);
+    assert_eq!(chip.power_table(), &table[..]);
+    assert_eq!(by_one.power_table(), &table[..]);
+    // One word a clock either way: the pairs save (len - 1) / 2 clocks exactly.
+    assert_eq!(
+        one.counters.clocks - two.counters.clocks,
+        u64::from(len - 1) / 2
+    );
+    // The first table word waits for the span to leave the pipeline: wherever the pointer
+    // changes, the clock before had nothing in the array or the pipeline.
+    for w in rows.rows.windows(2) {
+        if w[1][0] != w[0][0] {
+            assert_eq!(&w[0][1..], &[0, 0, 0], "{w:?}");
+        }
+    }
+    assert_eq!(two.counters.pixels, 40);
+}

@@ -160,6 +160,29 @@ fn cases(spec: &Spec) -> Vec<Case> {
         command: c.words,
         mem: (4, 1),
     });
+    // TABLE sets the table pointer; TABLE_PAIR writes at it and moves it by 2, or, past the
+    // table's end, flags `addr`.
+    let len = spec.output.table_len() as u32;
+    for (name, at) in [("table_pair", 9), ("table_pair_past_end", len - 2)] {
+        let mut p = Enc::new(spec);
+        p.table(at, 0x123);
+        let mut c = Enc::new(spec);
+        c.table_pair(0x456, 0x789);
+        out.push(Case {
+            name: name.into(),
+            prefix: p.words,
+            command: c.words,
+            mem: (4, 1),
+        });
+    }
+    let mut c = Enc::new(spec);
+    c.table(len, 0x321);
+    out.push(Case {
+        name: "table_past_end".into(),
+        prefix: vec![],
+        command: c.words,
+        mem: (4, 1),
+    });
     let mut c = Enc::new(spec);
     c.frame(3, 1);
     out.push(Case {

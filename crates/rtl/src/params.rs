@@ -112,6 +112,7 @@ pub struct Params {
     pub op_tri: u32,
     pub op_span: u32,
     pub op_span_next: u32,
+    pub op_table_pair: u32,
     pub modes: Vec<Mode>,
     pub loads: Vec<(Target, LoadShape)>,
     pub span_sched: Vec<(u32, Vec<Field>)>,
@@ -133,6 +134,12 @@ impl Params {
         if fifo_depth < 2 {
             return bad(format!(
                 "bus.fifo_depth {fifo_depth}: the RTL FIFO needs at least 2 words"
+            ));
+        }
+        if spec.output.table_addr_bits < 2 {
+            return bad(format!(
+                "output.table_addr_bits {}: the RTL's even/odd-banked power table needs at least 2",
+                spec.output.table_addr_bits
             ));
         }
         let fifo_aw = bits_for(u64::from(fifo_depth - 1));
@@ -312,6 +319,7 @@ impl Params {
             op_tri: spec.opcodes.tri,
             op_span: spec.opcodes.span,
             op_span_next: spec.opcodes.span_next,
+            op_table_pair: spec.opcodes.table_pair,
             modes,
             loads,
             span_sched,
@@ -361,6 +369,7 @@ impl Params {
             "dec.queued" => self.sq_w,
             "dec.left" => self.left_w,
             "dec.errors" => self.err_w,
+            "dec.tptr" => self.tab_idx_w,
             "array.mode" => self.mode_w,
             "array.phase" => self.phase_w,
             "span.x" | "span.y" | "out.x" | "out.y" | "wr.x" | "wr.y" => self.coord_w,

@@ -73,6 +73,7 @@ fn trace_source(p: &Params, name: &str) -> (String, String) {
         "dec.pop" => ("1", "dec_pop"),
         "dec.queued" => ("SQ_W", "q_len"),
         "dec.errors" => ("ERR_W", "errors"),
+        "dec.tptr" => ("TAB_IDX_W", "tptr"),
         "array.active" => ("1", "act_active"),
         "array.mode" => ("MODE_W", "act_mode"),
         "array.phase" => ("PHASE_W", "act_phase"),
@@ -290,6 +291,7 @@ pub fn chip(p: &Params) -> String {
         ("TRI", p.op_tri),
         ("SPAN", p.op_span),
         ("SPAN_NEXT", p.op_span_next),
+        ("TABLE_PAIR", p.op_table_pair),
     ] {
         sized(
             w,
@@ -447,6 +449,7 @@ pub fn chip(p: &Params) -> String {
   reg [SQ_AW-1:0] q_tail;      // where the decoder puts the next complete span
   reg eos_seen;
   reg [ERR_W-1:0] errors;
+  reg [TAB_IDX_W-1:0] tptr;    // power-table pointer: TABLE_PAIR's first address
   reg [FRAME_W-1:0] frame_w;
   reg [FRAME_W-1:0] frame_h;"
     )
@@ -540,7 +543,7 @@ pub fn chip(p: &Params) -> String {
         "
   // ---------------------------------------------------------------------------------------
   // Decoder: one word per clock from the FIFO. The last word of a SPAN stalls while the span
-  // queue is full; a TABLE or FRAME header stalls until the pipeline drains.
+  // queue is full; a TABLE, TABLE_PAIR or FRAME header stalls until the pipeline drains.
   wire fifo_ne = fifo_level != {{LEVEL_W{{1'b0}}}};
   wire dec_idle = dec_left == {{LEFT_W{{1'b0}}}};
   wire q_empty = q_len == {{SQ_W{{1'b0}}}};
@@ -554,7 +557,7 @@ pub fn chip(p: &Params) -> String {
     hdr_bad_op = 1'b0;
     case (op)
       OPC_SPAN, OPC_SPAN_NEXT, OPC_TRI, OPC_MODE, OPC_AMBIENT: hdr_stall = 1'b0;
-      OPC_TABLE, OPC_FRAME: hdr_stall = ~drained;
+      OPC_TABLE, OPC_TABLE_PAIR, OPC_FRAME: hdr_stall = ~drained;
       OPC_NOP: hdr_stall = 1'b0;
       default: hdr_bad_op = 1'b1;
     endcase
@@ -570,6 +573,7 @@ pub fn chip(p: &Params) -> String {
   wire hdr_mode = do_hdr & (op == OPC_MODE);
   wire hdr_ambient = do_hdr & (op == OPC_AMBIENT);
   wire hdr_table = do_hdr & (op == OPC_TABLE);
+  wire hdr_table_pair = do_hdr & (op == OPC_TABLE_PAIR);
   wire hdr_frame = do_hdr & (op == OPC_FRAME);
   // End of stream inside a command: the partial command is dropped.
   wire trunc = ~fifo_ne & in_eos & eos_seen & ~dec_idle;",
@@ -1118,15 +1122,26 @@ pub fn chip(p: &Params) -> String {
   wire [TAB_IDX_W-1:0] tab_idx = fs_r[S_W] ? {{TAB_IDX_W{{1'b0}}}} :
                                  (fs_r > TAB_MAX_SX) ? TAB_MAX : fs_r[TAB_IDX_W-1:0];
   wire [TAB_E_W-1:0] tab_q;
-  wire tab_we;
+  // TABLE writes one entry at its address and points tptr past it; TABLE_PAIR writes its two
+  // entries at tptr and tptr + 1 (one in each bank of the table) and advances tptr by 2.
   wire [TAB_IDX_W-1:0] tab_waddr = fifo_q[TAB_E_W+TAB_IDX_W-1:TAB_E_W];
   wire tab_ok = tab_waddr < TAB_LEN;
-  assign tab_we = hdr_table & tab_ok;
+  wire pair_ok = tptr < TAB_MAX;
+  wire [TAB_IDX_W-1:0] tab_a = hdr_table ? tab_waddr : tptr;
+  wire tab_we0 = (hdr_table & tab_ok) | (hdr_table_pair & pair_ok);
+  wire tab_we1 = hdr_table_pair & pair_ok;
+  always @(posedge clk) begin
+    if (rst) tptr <= {{TAB_IDX_W{{1'b0}}}};
+    else if (hdr_table) tptr <= tab_waddr + {one_t};
+    else if (hdr_table_pair) tptr <= tptr + {two_t};
+  end
   shadelsi_table u_table (
     .clk(clk),
-    .we(tab_we),
-    .waddr(tab_waddr),
-    .wdata(fifo_q[TAB_E_W-1:0]),
+    .we0(tab_we0),
+    .we1(tab_we1),
+    .waddr(tab_a),
+    .wdata0(fifo_q[TAB_E_W-1:0]),
+    .wdata1(fifo_q[2*TAB_E_W-1:TAB_E_W]),
     .raddr(tab_idx),
     .rdata(tab_q)
   );
@@ -1169,7 +1184,9 @@ pub fn chip(p: &Params) -> String {
             }
         } else {
             tsh_entry.clone()
-        }
+        },
+        one_t = lit(p.tab_idx_w, 1),
+        two_t = lit(p.tab_idx_w, 2),
     )
     .unwrap();
 
@@ -1222,7 +1239,7 @@ pub fn chip(p: &Params) -> String {
   assign err_set[{b_tr}] = trunc; // truncated
   assign err_set[{b_mode}] = hdr_mode & ~hdr_code_ok; // mode
   assign err_set[{b_span}] = do_data & f_span_end & ~span_ok; // span
-  assign err_set[{b_addr}] = (s3_valid & ~s3_inb) | (hdr_table & ~tab_ok) | (hdr_frame & ~frame_ok); // addr
+  assign err_set[{b_addr}] = (s3_valid & ~s3_inb) | (hdr_table & ~tab_ok) | (hdr_table_pair & ~pair_ok) | (hdr_frame & ~frame_ok); // addr
   always @(posedge clk) begin
     if (rst) begin
       errors <= {{ERR_W{{1'b0}}}};
@@ -1335,16 +1352,18 @@ endmodule
 pub fn table(p: &Params) -> String {
     let mut s = header(
         p,
-        "shadelsi_table: the power-table RAM (2^table_addr_bits + 1 entries), written by TABLE,\n// read asynchronously by the output stage.",
+        "shadelsi_table: the power-table RAM (2^table_addr_bits + 1 entries in even and odd banks),\n// written by TABLE (one entry, we0) and TABLE_PAIR (two, we0 and we1), read asynchronously by\n// the output stage.",
     );
     writeln!(
         s,
         "`default_nettype none
 module shadelsi_table (
   clk,
-  we,
+  we0,
+  we1,
   waddr,
-  wdata,
+  wdata0,
+  wdata1,
   raddr,
   rdata
 );
@@ -1352,22 +1371,40 @@ module shadelsi_table (
   localparam integer EW = {}; // entry: pixel_bits + table_frac
   localparam integer LEN = {}; // entries
   input wire clk;
-  input wire we;
+  input wire we0;
+  input wire we1;
   input wire [AW-1:0] waddr;
-  input wire [EW-1:0] wdata;
+  input wire [EW-1:0] wdata0;
+  input wire [EW-1:0] wdata1;
   input wire [AW-1:0] raddr;
   output wire [EW-1:0] rdata;
 
-  reg [EW-1:0] mem [0:LEN-1];
+  // Two banks, even and odd addresses (2^(AW-2) + 1 and 2^(AW-2) entries), each with one
+  // write port: entry 0 goes to waddr and entry 1 to waddr + 1, so the two are in different
+  // banks. Even bank: entry 0 at waddr / 2 when waddr is even, else entry 1 at (waddr + 1) / 2;
+  // odd bank: the other entry, at waddr / 2 either way.
+  localparam integer LEN_E = (LEN + 1) / 2;
+  localparam integer LEN_O = LEN / 2;
+  reg [EW-1:0] mem_e [0:LEN_E-1];
+  reg [EW-1:0] mem_o [0:LEN_O-1];
+  wire odd = waddr[0];
+  wire we_e = odd ? we1 : we0;
+  wire we_o = odd ? we0 : we1;
+  wire [AW-2:0] wa_e = waddr[AW-1:1] + {{{{(AW-2){{1'b0}}}}, odd}};
+  wire [AW-3:0] wa_o = waddr[AW-2:1];
+  wire [EW-1:0] wd_e = odd ? wdata1 : wdata0;
+  wire [EW-1:0] wd_o = odd ? wdata0 : wdata1;
   always @(posedge clk) begin
-    if (we) mem[waddr] <= wdata;
+    if (we_e) mem_e[wa_e] <= wd_e;
+    if (we_o) mem_o[wa_o] <= wd_o;
   end
-  assign rdata = mem[raddr];
+  assign rdata = raddr[0] ? mem_o[raddr[AW-2:1]] : mem_e[raddr[AW-1:1]];
 `ifndef SYNTHESIS
   // Simulation only: the table starts at zero, as the model's.
   integer i;
   initial begin
-    for (i = 0; i < LEN; i = i + 1) mem[i] = {{EW{{1'b0}}}};
+    for (i = 0; i < LEN_E; i = i + 1) mem_e[i] = {{EW{{1'b0}}}};
+    for (i = 0; i < LEN_O; i = i + 1) mem_o[i] = {{EW{{1'b0}}}};
   end
 `endif
 endmodule

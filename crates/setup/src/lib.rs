@@ -131,6 +131,11 @@ pub struct Encoder {
     bus: u32,
     op_bits: u32,
     coord_bits: u32,
+    /// TABLE and TABLE_PAIR: opcodes, entry width, address width.
+    op_table: u32,
+    op_table_pair: u32,
+    entry_bits: u32,
+    index_bits: u32,
     words: Vec<u64>,
 }
 
@@ -140,6 +145,10 @@ impl Encoder {
             bus: spec.bus.width,
             op_bits: spec.bus.opcode_bits,
             coord_bits: spec.frame.coord_bits,
+            op_table: spec.opcodes.table,
+            op_table_pair: spec.opcodes.table_pair,
+            entry_bits: spec.output.table_fixed().width,
+            index_bits: spec.output.table_index_bits(),
             words: Vec::new(),
         }
     }
@@ -151,6 +160,27 @@ impl Encoder {
     /// A register value of `width` bits, as ceil(width / bus) words, low word first.
     pub fn value(&mut self, raw: i64, width: u32) {
         pack_value(self.bus, raw, width, &mut self.words);
+    }
+    /// A whole power table from address 0: TABLE for entry 0 (which sets the table pointer to
+    /// 1), then TABLE_PAIR for two entries a word, and TABLE for an odd last entry. 4,097
+    /// entries take 2,049 words.
+    pub fn power_table(&mut self, table: &[u32]) {
+        let Some((first, rest)) = table.split_first() else {
+            return;
+        };
+        let (tw, ib) = (self.entry_bits, self.index_bits);
+        self.header(self.op_table, &[(u64::from(*first), tw), (0, ib)]);
+        let mut pairs = rest.chunks_exact(2);
+        for p in &mut pairs {
+            self.header(
+                self.op_table_pair,
+                &[(u64::from(p[0]), tw), (u64::from(p[1]), tw)],
+            );
+        }
+        if let [e] = pairs.remainder() {
+            let last = (table.len() - 1) as u64;
+            self.header(self.op_table, &[(u64::from(*e), tw), (last, ib)]);
+        }
     }
     /// Header of a two-coordinate command (SPAN: x, y; FRAME: width, height).
     pub fn header_xy(&mut self, op: u32, x: u32, y: u32) {
@@ -230,6 +260,8 @@ pub struct SetupStats {
     pub degenerate: usize,
     pub words: usize,
     pub table_loads: usize,
+    /// Command words of the power-table loads (TABLE and TABLE_PAIR), of `words`.
+    pub table_words: usize,
 }
 
 /// The whole setup of a frame.
@@ -680,8 +712,6 @@ pub fn setup(
     // may share one).
     let mut cur_table: Option<usize> = None;
     let mut cur_mode: Option<u32> = None;
-    let tw = spec.output.table_fixed().width;
-    let ib = spec.output.table_index_bits();
     // State commands, all in one buffer; per chunk, (position in the chunk's words, end of
     // its run in `hdr`).
     let mut hdr = Encoder::new(spec);
@@ -722,9 +752,9 @@ pub fn setup(
             let loaded =
                 cur_table.is_some_and(|c| c == r.material || tables[c] == tables[r.material]);
             if r.table && !loaded {
-                for (i, e) in tables[r.material].iter().enumerate() {
-                    hdr.header(ops.table, &[(u64::from(*e), tw), (i as u64, ib)]);
-                }
+                let at = hdr.len();
+                hdr.power_table(&tables[r.material]);
+                stats.table_words += hdr.len() - at;
                 cur_table = Some(r.material);
                 stats.table_loads += 1;
             }

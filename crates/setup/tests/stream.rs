@@ -50,13 +50,7 @@ fn reference_stream(spec: &Spec, scene: &ScreenScene, method: Method) -> Vec<u64
             }
             let table = &tables[mesh.material];
             if mode.specular_table && cur_table != Some(table) {
-                let (tw, ib) = (
-                    spec.output.table_fixed().width,
-                    spec.output.table_index_bits(),
-                );
-                for (i, v) in table.iter().enumerate() {
-                    e.header(ops.table, &[(u64::from(*v), tw), (i as u64, ib)]);
-                }
+                e.power_table(table);
                 cur_table = Some(table);
             }
             if cur_mode != Some(mode.code) {
@@ -194,6 +188,12 @@ fn setup_words_equal_the_plain_reference_encoding() {
         assert_eq!(s.stats.degenerate, 2, "{method}: {:?}", s.warnings);
         if method != Method::Gouraud {
             assert_eq!(s.stats.table_loads, 1, "{method}");
+            // TABLE for entry 0, then two entries a TABLE_PAIR.
+            assert_eq!(
+                s.stats.table_words,
+                1 + (spec.output.table_len() - 1).div_ceil(2),
+                "{method}"
+            );
         }
     }
 }

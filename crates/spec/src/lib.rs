@@ -280,6 +280,9 @@ pub struct Opcodes {
     pub span: u32,
     /// A SPAN on the scanline below the last one: x and count in the header, y = y + 1.
     pub span_next: u32,
+    /// Two power-table entries in one word, at the decoder's table pointer and the next
+    /// address (TABLE sets the pointer to its address + 1; TABLE_PAIR advances it by 2).
+    pub table_pair: u32,
 }
 
 /// One entry of the mode table.
@@ -584,6 +587,7 @@ impl Spec {
             ("opcodes.tri", ops.tri),
             ("opcodes.span", ops.span),
             ("opcodes.span_next", ops.span_next),
+            ("opcodes.table_pair", ops.table_pair),
         ];
         for (i, (name, v)) in all.iter().enumerate() {
             if u64::from(*v) > mask(self.bus.opcode_bits) {
@@ -618,6 +622,7 @@ impl Spec {
             "output.table_addr_bits",
             self.output.table_index_bits() + self.output.table_fixed().width,
         )?;
+        need("output.table_frac", 2 * self.output.table_fixed().width)?;
         need("output.frac", self.output.ambient_fixed().width)?;
         if self.timing.pipeline_stages != MODEL_PIPELINE_STAGES {
             return Err(err(

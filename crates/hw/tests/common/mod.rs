@@ -41,6 +41,12 @@ impl<'a> Enc<'a> {
         let v = self.op(self.spec.opcodes.table) | u64::from(addr) << tw | u64::from(data);
         self.raw(v)
     }
+    /// TABLE_PAIR: `lo` at the table pointer, `hi` at the next address.
+    pub fn table_pair(&mut self, lo: u32, hi: u32) -> &mut Self {
+        let tw = self.spec.output.table_fixed().width;
+        let v = self.op(self.spec.opcodes.table_pair) | u64::from(hi) << tw | u64::from(lo);
+        self.raw(v)
+    }
     pub fn value(&mut self, v: i64, width: u32) -> &mut Self {
         let bw = self.spec.bus.width;
         let n = width.div_ceil(bw);
