@@ -466,6 +466,9 @@ pub struct Chip {
     mem_h: u32,
     fb: Vec<u8>,
     zbuf: Vec<u32>,
+    /// Memory indices that may hold a pixel written since the last clear (whole rows of the
+    /// spans taken since): FRAME clears only these, as the rest is still zero.
+    dirty: std::ops::Range<usize>,
     eos_seen: bool,
     counters: Counters,
     status: Status,
@@ -606,6 +609,7 @@ impl Chip {
             mem_h,
             fb: vec![0; mem_w as usize * mem_h as usize],
             zbuf: vec![0; mem_w as usize * mem_h as usize],
+            dirty: 0..0,
             eos_seen: false,
             counters: Counters::default(),
             status: Status::default(),
@@ -638,6 +642,7 @@ impl Chip {
         self.frame_h = self.mem_h;
         self.fb.fill(0);
         self.zbuf.fill(0);
+        self.dirty = 0..0;
         self.eos_seen = false;
         self.counters = Counters::default();
         self.status = Status::default();
@@ -733,6 +738,22 @@ impl Chip {
         self.status.errors |= f;
     }
 
+    /// The active span's row may be written from now on (x wraps at the coordinate width, so
+    /// a span can reach any pixel of its row; a row outside the frame is never written).
+    #[inline(always)]
+    fn mark_dirty(&mut self) {
+        let y = self.p.act.y as usize;
+        if y < self.frame_h as usize {
+            let w = self.frame_w as usize;
+            let row = y * w..(y + 1) * w;
+            self.dirty = if self.dirty.is_empty() {
+                row
+            } else {
+                self.dirty.start.min(row.start)..self.dirty.end.max(row.end)
+            };
+        }
+    }
+
     #[inline(always)]
     fn drained(&self) -> bool {
         !self.p.active && self.q_len == 0 && !self.p.s2.valid && !self.p.s3.valid
@@ -768,6 +789,7 @@ impl Chip {
         // frees up.
         if !self.p.active && queued0 {
             self.p.act = self.queue[self.q_head];
+            self.mark_dirty();
             self.q_head += 1;
             if self.q_head == self.queue.len() {
                 self.q_head = 0;
@@ -992,9 +1014,11 @@ impl Chip {
                         } else {
                             self.frame_w = wd;
                             self.frame_h = h;
-                            // The frame-buffer controller's block clear (not a chip clock cost).
-                            self.fb.fill(0);
-                            self.zbuf.fill(0);
+                            // The frame-buffer controller's block clear (not a chip clock cost),
+                            // of the memory written since the last one.
+                            let d = std::mem::replace(&mut self.dirty, 0..0);
+                            self.fb[d.clone()].fill(0);
+                            self.zbuf[d].fill(0);
                         }
                     }
                     Op::Nop => {}

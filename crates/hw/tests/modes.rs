@@ -549,3 +549,44 @@ fn a_table_loaded_in_pairs_costs_half_the_clocks_and_waits_for_the_drain() {
     }
     assert_eq!(two.counters.pixels, 40);
 }
+
+#[test]
+fn frame_clears_every_pixel_written_since_the_last_frame() {
+    // Spans on several rows (one wrapping x past the coordinate range back to the row's
+    // start), then a smaller FRAME and one span: the memory must be as a new chip leaves it
+    // after the second frame alone, stepped clock by clock or run untraced.
+    let spec = Spec::builtin();
+    let mode = spec.mode_by_name("linear").unwrap();
+    let regs = loadable(&spec, [90.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let top = (1u32 << spec.frame.coord_bits) - 2;
+    let second = |e: &mut Enc| {
+        e.frame(32, 4).mode(mode.code).tri(&mode, 0, &regs);
+        e.span(&mode, 3, 1, 5, loadable_z(&spec, 0.5), &regs);
+    };
+    let mut e = Enc::new(&spec);
+    e.frame(64, 8).mode(mode.code).tri(&mode, 0, &regs);
+    // (The wrapping span on the lowest row: a clear of only the columns x .. x + count would
+    // miss its pixels at the row's start.)
+    for (x, y, n) in [(top, 2, 5), (10, 5, 20), (60, 6, 4)] {
+        e.span(&mode, x, y, n, loadable_z(&spec, 0.25), &regs);
+    }
+    second(&mut e);
+    let mut alone = Enc::new(&spec);
+    second(&mut alone);
+    let mut want = Chip::new(&spec, 64, 8);
+    run(&mut want, &alone.words, &mut NoProbe, None);
+    assert!(want.frame_buffer().iter().any(|&p| p != 0));
+    for traced in [false, true] {
+        let mut chip = Chip::new(&spec, 64, 8);
+        let r = if traced {
+            let mut probe = Rows::new(&chip, &[]);
+            run(&mut chip, &e.words, &mut probe, None)
+        } else {
+            run(&mut chip, &e.words, &mut NoProbe, None)
+        };
+        // The wrapping span's first two pixels are outside the frame.
+        assert_eq!(r.status.errors, err::ADDR);
+        assert_eq!(chip.frame_buffer(), want.frame_buffer(), "traced {traced}");
+        assert_eq!(chip.z_buffer(), want.z_buffer(), "traced {traced}");
+    }
+}
