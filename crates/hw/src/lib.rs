@@ -150,11 +150,11 @@ struct Field {
     target: Target,
     shift: u32,
     last: bool,
-    /// Mask of the bits the command carries for this value, their left shift into the
-    /// register, and the sign-extension shift of the register (`64 - width`; 0 for the
-    /// unsigned count).
-    carried_mask: u64,
-    load_shift: u32,
+    /// `64 -` the width the command carries for this value (the value's bits to the top of 64
+    /// bits, the bits above them dropped), and `64 -` the register's width (an arithmetic
+    /// shift back down to the register's place, sign-extended, the bits below the carried
+    /// ones zero; for the unsigned count, equal to `top_sh` and a logical shift).
+    top_sh: u32,
     ext_sh: u32,
 }
 
@@ -498,8 +498,7 @@ impl Chip {
                     target,
                     shift: k * bw,
                     last: k + 1 == n,
-                    carried_mask: mask(load.carried.width),
-                    load_shift: load.shift,
+                    top_sh: 64 - load.carried.width,
                     ext_sh: 64 - load.reg.width,
                 });
             }
@@ -519,9 +518,8 @@ impl Chip {
                 target: Target::Count,
                 shift: 0,
                 last: true,
-                carried_mask: mask(spec.frame.count_bits),
-                load_shift: 0,
-                ext_sh: 0,
+                top_sh: 64 - spec.frame.count_bits,
+                ext_sh: 64 - spec.frame.count_bits,
             });
             value_fields(&mut sched, Target::Z, spec.load_z());
             for r in &m.span_regs {
@@ -1103,13 +1101,15 @@ impl Chip {
 /// zero.
 #[inline(always)]
 fn load(pend: &mut Bank, f: &Field, acc: u64) {
-    let v = (acc & f.carried_mask) << f.load_shift;
-    let value = ((v << f.ext_sh) as i64) >> f.ext_sh;
+    // Both shifts are below 64: a carried width is 1 to 64 bits and no wider than its
+    // register (the spec checks both).
+    let top = acc << f.top_sh;
+    let value = (top as i64) >> f.ext_sh;
     match f.target {
         Target::Reg(r) => pend.regs[r as usize] = value,
         Target::Z => pend.z = value,
         Target::Dz => pend.dz = value,
-        Target::Count => pend.count = v as u32,
+        Target::Count => pend.count = (top >> f.ext_sh) as u32,
     }
 }
 
