@@ -14,11 +14,18 @@ impl Probe for Stepwise {
     fn clock(&mut self, _: u64, _: &[u64]) {}
 }
 
+/// The fast path and clock-by-clock stepping; the fast path's portable build must equal its
+/// BMI2 build (which `Driver::run` picks where the CPU has BMI2).
 fn both(spec: &Spec, words: &[u64], w: u32, h: u32, clocks: u64) -> (Chip, Chip) {
     let mut a = Chip::new(spec, w, h);
     let mut b = Chip::new(spec, w, h);
+    let mut c = Chip::new(spec, w, h);
     Driver::new(words).run(&mut a, &mut NoProbe, clocks);
     Driver::new(words).run(&mut b, &mut Stepwise, clocks);
+    Driver::new(words)
+        .portable()
+        .run(&mut c, &mut NoProbe, clocks);
+    assert_same(&a, &c, "portable build of the fast path");
     (a, b)
 }
 

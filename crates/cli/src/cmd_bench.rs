@@ -6,7 +6,7 @@ use crate::common::{load_spec, median};
 use crate::sim::{do_setup, simulate};
 use anyhow::{anyhow, Result};
 use serde_json::json;
-use shadelsi_hw::{pixels_per_clock, Chip, Driver, NoProbe};
+use shadelsi_hw::{fast_path_build, pixels_per_clock, Chip, Driver, NoProbe};
 use shadelsi_scene::ScreenScene;
 use shadelsi_setup::{Method, SetupOptions};
 use shadelsi_trace::{Format, Sink, Window};
@@ -91,14 +91,14 @@ pub fn run(a: Args) -> Result<()> {
     }
     let model_new_chip_cps = median(cold);
     if a.model_only {
-        let v = json!({"runs": runs, "model_clocks_per_s": model_cps,
+        let v = json!({"runs": runs, "model_clocks_per_s": model_cps, "model_build": fast_path_build(),
             "model_new_chip_clocks_per_s": model_new_chip_cps, "model_clocks": clocks,
             "stress_pixels_per_clock": ppc_stress, "stress_triangles": stress.triangle_count()});
         if a.json {
             println!("{v}");
         } else {
-            println!("model, no probe: {:.1} M clocks/s (median of {runs}) over {clocks} clocks, {:.3} pixels/clock; with a new chip each run {:.1} M clocks/s",
-                model_cps / 1e6, ppc_stress, model_new_chip_cps / 1e6);
+            println!("model, no probe: {:.1} M clocks/s (median of {runs}) over {clocks} clocks, {:.3} pixels/clock; with a new chip each run {:.1} M clocks/s; {} build",
+                model_cps / 1e6, ppc_stress, model_new_chip_cps / 1e6, fast_path_build());
         }
         return Ok(());
     }
@@ -194,6 +194,7 @@ pub fn run(a: Args) -> Result<()> {
         "stress_triangles": stress.triangle_count(),
         "stress_size": [stress.width, stress.height],
         "model_clocks_per_s": model_cps,
+        "model_build": fast_path_build(),
         "model_new_chip_clocks_per_s": model_new_chip_cps,
         "model_clocks": clocks,
         "stress_pixels_per_clock": ppc_stress,
@@ -227,11 +228,12 @@ pub fn run(a: Args) -> Result<()> {
         s.stats.spans as f64 / setup_med
     );
     println!(
-        "  model, no probe  {:>12.1} M clocks/s over {} clocks ({:.3} pixels/clock); {:.1} M with a new chip each run",
+        "  model, no probe  {:>12.1} M clocks/s over {} clocks ({:.3} pixels/clock); {:.1} M with a new chip each run; {} build",
         model_cps / 1e6,
         clocks,
         ppc_stress,
-        model_new_chip_cps / 1e6
+        model_new_chip_cps / 1e6,
+        fast_path_build()
     );
     println!("  first {window_clocks} clocks: untraced {:.1} M clocks/s, CSV {:.2} M clocks/s ({:.1}x slower), VCD {:.2} M clocks/s ({:.1}x slower)",
         window_cps / 1e6, csv_cps / 1e6, window_cps / csv_cps, vcd_cps / 1e6, window_cps / vcd_cps);

@@ -56,6 +56,10 @@ fn model_only_reports_the_stress_stream_it_ran() {
     let v = bench(&["--model-only", "--runs", "2", "--triangles", &n, "--json"]);
     let (clocks, ppc) = stress_run();
     assert_eq!(v["model_clocks"].as_u64(), Some(clocks), "{v}");
+    assert!(
+        matches!(v["model_build"].as_str(), Some("bmi2" | "portable")),
+        "{v}"
+    );
     assert!((positive(&v, "stress_pixels_per_clock") - ppc).abs() < 1e-12);
     positive(&v, "model_clocks_per_s");
     positive(&v, "model_new_chip_clocks_per_s");
@@ -68,6 +72,10 @@ fn the_full_bench_covers_every_scene_and_method() {
     let v = bench(&["--runs", "1", "--triangles", &n, "--json"]);
     let (clocks, _) = stress_run();
     assert_eq!(v["model_clocks"].as_u64(), Some(clocks), "{v}");
+    assert!(
+        matches!(v["model_build"].as_str(), Some("bmi2" | "portable")),
+        "{v}"
+    );
     for key in [
         "model_clocks_per_s",
         "model_new_chip_clocks_per_s",

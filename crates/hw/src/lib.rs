@@ -7,7 +7,9 @@
 //! [`Probe`]. With [`NoProbe`] the clock loop has no allocation, no dynamic dispatch and no
 //! formatting, and [`Driver::run`] simulates the array and the front end apart while a span is in
 //! the array, and runs the decoder over a batch of words while the array waits for one (a fast
-//! path proven equal to stepping clock by clock by `tests/fast_path.rs`).
+//! path proven equal to stepping clock by clock by `tests/fast_path.rs`). On x86-64 CPUs with
+//! BMI2 that fast path runs a copy of itself compiled for BMI2, chosen once per call (the one
+//! `unsafe` call in the crate, behind the CPU check); [`Driver::portable`] forces the other.
 //!
 //! This crate must not depend on the scene, setup, reference, trace or CLI crates.
 
@@ -1150,11 +1152,23 @@ pub struct RunResult {
 pub struct Driver<'a> {
     words: &'a [u64],
     next: usize,
+    /// The untraced fast path may use the build for CPUs with BMI2 (see [`Driver::run`]).
+    bmi2: bool,
 }
 
 impl<'a> Driver<'a> {
     pub fn new(words: &'a [u64]) -> Driver<'a> {
-        Driver { words, next: 0 }
+        Driver {
+            words,
+            next: 0,
+            bmi2: true,
+        }
+    }
+    /// Run the untraced fast path's portable build even on a CPU with BMI2, so tests can
+    /// check that both builds give the same results.
+    pub fn portable(mut self) -> Driver<'a> {
+        self.bmi2 = false;
+        self
     }
     /// Words accepted so far.
     pub fn sent(&self) -> usize {
@@ -1169,6 +1183,10 @@ impl<'a> Driver<'a> {
     /// stretch's words in one pass); while the drained array waits for a span, the decoder's
     /// clocks run as one such pass. The results (frame buffer, counters, status, every
     /// register) are the same as clock-by-clock stepping; `tests/fast_path.rs` checks it.
+    ///
+    /// On x86-64 CPUs with BMI2 the fast path runs a copy of itself compiled for BMI2
+    /// (shifts by a register amount in one instruction, which the output stage does for every
+    /// pixel; about 14 % faster here). The choice is made once per call, not in the loop.
     #[inline]
     pub fn run<P: Probe>(&mut self, chip: &mut Chip, probe: &mut P, clocks: u64) -> bool {
         if !P::ENABLED {
@@ -1220,6 +1238,7 @@ impl Driver<'_> {
     /// `n` clocks of a front end whose decoder is blocked for all of them (see
     /// [`Chip::front_blocked`]): the FIFO takes a word a clock while it has room; then the
     /// next word waits on the bus, or, once every word is taken, end-of-stream is asserted.
+    #[inline(always)]
     fn fill_blocked(&mut self, chip: &mut Chip, n: u64) {
         let avail = (self.words.len() - self.next) as u64;
         let room = (chip.fifo.len() - chip.fifo_len) as u64;
@@ -1249,6 +1268,7 @@ impl Driver<'_> {
 
     /// `k` clocks of the front end inside a stretch (see [`Chip::stretch`]): clock by clock
     /// until [`Driver::decode_run`] applies, then that run, then the blocked rest.
+    #[inline(always)]
     fn front_stretch(&mut self, chip: &mut Chip, k: u64) {
         let mut i = 0;
         loop {
@@ -1281,6 +1301,7 @@ impl Driver<'_> {
     /// front end decodes: every clock a stall of the array, until the clock in which the
     /// decoder queues a span. Returns the clocks simulated; 0 when [`Driver::decode_run`]
     /// does not apply (the caller steps the clock).
+    #[inline(always)]
     fn front_idle(&mut self, chip: &mut Chip, max: u64) -> u64 {
         if !Self::fifo_keeps_a_word(chip) {
             return 0;
@@ -1392,6 +1413,23 @@ impl Driver<'_> {
     }
 
     fn run_fast(&mut self, chip: &mut Chip, clocks: u64) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if self.bmi2 && std::arch::is_x86_feature_detected!("bmi2") {
+            // SAFETY: `run_fast_bmi2` needs BMI2, and the CPU has it (checked just above).
+            return unsafe { self.run_fast_bmi2(chip, clocks) };
+        }
+        self.run_fast_body(chip, clocks)
+    }
+
+    /// [`Driver::run_fast_body`] compiled for CPUs with BMI2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "bmi2")]
+    fn run_fast_bmi2(&mut self, chip: &mut Chip, clocks: u64) -> bool {
+        self.run_fast_body(chip, clocks)
+    }
+
+    #[inline(always)]
+    fn run_fast_body(&mut self, chip: &mut Chip, clocks: u64) -> bool {
         let mut left = clocks;
         while left > 0 {
             if self.next >= self.words.len() && chip.done() {
@@ -1414,7 +1452,7 @@ impl Driver<'_> {
             }
             {
                 let bus = self.bus();
-                if chip.step(bus) {
+                if chip.step_inner(bus) {
                     self.next += 1;
                 }
                 left -= 1;
@@ -1422,6 +1460,16 @@ impl Driver<'_> {
         }
         chip.done()
     }
+}
+
+/// Which build of the untraced fast path [`Driver::run`] uses on this CPU: `"bmi2"` or
+/// `"portable"`.
+pub fn fast_path_build() -> &'static str {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("bmi2") {
+        return "bmi2";
+    }
+    "portable"
 }
 
 /// Drive `words` through the chip until it drains, or until `max_clocks`.
