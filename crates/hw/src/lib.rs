@@ -738,6 +738,55 @@ impl Chip {
         self.status.errors |= f;
     }
 
+    /// Span switch: the head of the span queue moves to the array on the edge where it frees
+    /// up.
+    #[inline(always)]
+    fn take_span(&mut self) {
+        self.p.act = self.queue[self.q_head];
+        self.mark_dirty();
+        self.q_head += 1;
+        if self.q_head == self.queue.len() {
+            self.q_head = 0;
+        }
+        self.q_len -= 1;
+        self.p.active = true;
+        self.p.phase = 0;
+        self.counters.spans += 1;
+    }
+
+    /// The array's and pipeline's half of a clock in which the decoder cannot take a word (the
+    /// chip is not drained and [`Chip::front_blocked`] holds; the caller runs the FIFO's half):
+    /// [`Chip::step_inner`] without the front end and without the combinational snapshot,
+    /// which a later clock overwrites.
+    #[inline(always)]
+    fn array_clock(&mut self) {
+        let queued0 = self.q_len > 0;
+        let mut mem = Mem {
+            fb: &mut self.fb,
+            zbuf: &mut self.zbuf,
+            w: self.frame_w,
+            h: self.frame_h,
+        };
+        let (_, addr) = stage3(&self.p, &mut mem, &mut self.counters);
+        if addr {
+            self.flag(err::ADDR);
+        }
+        stage2(&mut self.p, &self.cfg, &self.table);
+        if self.p.active {
+            stage1(&mut self.p, &self.cfg, &mut self.counters);
+        } else {
+            self.p.s2.valid = false;
+            if self.eos_seen && self.fifo_len == 0 && matches!(self.dec, Dec::Idle) {
+                self.counters.idle_clocks += 1;
+            } else {
+                self.counters.stall_clocks += 1;
+            }
+        }
+        if !self.p.active && queued0 {
+            self.take_span();
+        }
+    }
+
     /// The active span's row may be written from now on (x wraps at the coordinate width, so
     /// a span can reach any pixel of its row; a row outside the frame is never written).
     #[inline(always)]
@@ -785,19 +834,8 @@ impl Chip {
                 self.counters.stall_clocks += 1;
             }
         }
-        // Span switch: the head of the span queue moves to the array on the edge where it
-        // frees up.
         if !self.p.active && queued0 {
-            self.p.act = self.queue[self.q_head];
-            self.mark_dirty();
-            self.q_head += 1;
-            if self.q_head == self.queue.len() {
-                self.q_head = 0;
-            }
-            self.q_len -= 1;
-            self.p.active = true;
-            self.p.phase = 0;
-            self.counters.spans += 1;
+            self.take_span();
         }
         let (pop, ready, accepted) = self.front(bus, full0, drained0);
         self.counters.clocks += 1;
@@ -1441,6 +1479,15 @@ impl Driver<'_> {
                 chip.array_stretch(k);
                 self.front_stretch(chip, k);
                 left -= k;
+                continue;
+            }
+            if left > 1 && !chip.drained() && chip.front_blocked() {
+                // A clock (typically a span's last, with its switch) in which the decoder
+                // waits: the array's half, then the FIFO's. Not the run's last clock, which
+                // stays a plain step for the combinational snapshot.
+                chip.array_clock();
+                self.fill_blocked(chip, 1);
+                left -= 1;
                 continue;
             }
             if chip.drained() && left > 2 {
