@@ -49,8 +49,17 @@ fn spec_with(span_queue: u32, fifo_depth: u32) -> Spec {
 #[test]
 fn every_builtin_scene_and_method() {
     let builtin = Spec::builtin();
-    // The built-in queue and FIFO, then the smallest queue and a FIFO not a power of two.
-    for (spec, what) in [(builtin, "built-in"), (spec_with(1, 5), "queue 1 fifo 5")] {
+    // The built-in queue and FIFO, then the smallest queue and a FIFO not a power of two, then
+    // another output stage (a smaller power table: the kernel's copy without the built-in
+    // constants compiled in).
+    let mut table_11 = Spec::builtin();
+    table_11.output.table_addr_bits = 11;
+    table_11.validate("test").unwrap();
+    for (spec, what) in [
+        (builtin, "built-in"),
+        (spec_with(1, 5), "queue 1 fifo 5"),
+        (table_11, "table_addr_bits 11"),
+    ] {
         for (name, _) in shadelsi_scene::builtin_list() {
             let scene = shadelsi_scene::builtin(name).unwrap();
             for m in Method::ALL {

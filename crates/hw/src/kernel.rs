@@ -5,6 +5,9 @@ use super::{
     output, step_channel, wrap_add, write_pixel, Cfg, Counters, Mem, Pipe, Stage2, Stage3,
     REGS_PER_CHANNEL,
 };
+use shadelsi_spec::OutputShifts;
+
+include!(concat!(env!("OUT_DIR"), "/builtin_aligned.rs"));
 
 /// `k` clocks of stages 3, 2 and 1 inside one span, on scalar locals: the same arithmetic as
 /// [`stage3`], [`stage2`] and [`stage1`] (shared through [`output`], [`write_pixel`] and
@@ -96,10 +99,19 @@ fn kernel<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u
             let a = Aligned::new(cfg, ambient);
             let (zrow, frow) = (&mut mem.zbuf[base..end], &mut mem.fb[base..end]);
             let regs = (&mut dr, &mut sr, &mut z, dz);
-            let written = if specular {
-                run_aligned::<TWO, true, D0, S0, D1, S1>(&a, table, zrow, frow, regs)
-            } else {
-                run_aligned::<TWO, false, D0, S0, D1, S1>(&a, table, zrow, frow, regs)
+            let written = match (specular, cfg.aligned_builtin) {
+                (true, true) => {
+                    run_aligned::<TWO, true, true, D0, S0, D1, S1>(&a, table, zrow, frow, regs)
+                }
+                (true, false) => {
+                    run_aligned::<TWO, true, false, D0, S0, D1, S1>(&a, table, zrow, frow, regs)
+                }
+                (false, true) => {
+                    run_aligned::<TWO, false, true, D0, S0, D1, S1>(&a, table, zrow, frow, regs)
+                }
+                (false, false) => {
+                    run_aligned::<TWO, false, false, D0, S0, D1, S1>(&a, table, zrow, frow, regs)
+                }
             };
             wc.pixels_written += written;
             wc.depth_fail += direct - written;
@@ -223,58 +235,48 @@ struct Aligned {
     sh_d: u32,
     sh_s: u32,
     sh_z: u32,
-    /// [`output`]'s shifts of f_d, f_s and z, plus the alignment (at most 63: an arithmetic
-    /// shift by 63 leaves only the sign, as two shifts adding to 64 or more do).
-    tap_sh: u32,
-    spec_sh: u32,
-    zq_sh: u32,
-    tap_max: i64,
-    table_max: i64,
-    table_shift: u32,
+    /// [`OutputShifts::aligned`] of the spec.
+    k: OutputShifts,
     /// Ambient plus the rounding half.
     base: i64,
-    out_shift: u32,
-    pix_max: u32,
-    zq_max: i64,
 }
 
 impl Aligned {
     #[inline(always)]
     fn new(cfg: &Cfg, ambient: u32) -> Aligned {
-        let (sh_d, sh_s, sh_z) = (cfg.reg_sh[0], cfg.reg_sh[REGS_PER_CHANNEL], cfg.z_sh);
         Aligned {
-            sh_d,
-            sh_s,
-            sh_z,
-            tap_sh: (sh_d + cfg.fd_shift).min(63),
-            spec_sh: (sh_s + cfg.fs_shift).min(63),
-            zq_sh: (sh_z + cfg.z_shift).min(63),
-            tap_max: cfg.tap_max,
-            table_max: cfg.table_max,
-            table_shift: cfg.table_shift,
-            base: ambient as i64 + cfg.half as i64,
-            out_shift: cfg.out_shift,
-            pix_max: cfg.pix_max,
-            zq_max: cfg.zq_max,
+            sh_d: cfg.reg_sh[0],
+            sh_s: cfg.reg_sh[REGS_PER_CHANNEL],
+            sh_z: cfg.z_sh,
+            k: cfg.aligned,
+            base: ambient as i64 + cfg.aligned.half as i64,
         }
     }
 
     /// [`output`] of left-aligned f_d, f_s and z: the pixel and the z-buffer key. `SPEC`: the
-    /// mode adds the power table's entry. (`max` then `min` rather than `clamp`, which would
-    /// check its bounds' order every pixel.)
+    /// mode adds the power table's entry. `BUILTIN`: the constants are the built-in spec's
+    /// ([`BUILTIN_ALIGNED`], which the caller has checked), compiled in. (`max` then `min`
+    /// rather than `clamp`, which would check its bounds' order every pixel.)
     #[inline(always)]
-    fn shade<const SPEC: bool>(&self, table: &[u32], fd: i64, fs: i64, z: i64) -> (u8, u32) {
+    fn shade<const SPEC: bool, const BUILTIN: bool>(
+        &self,
+        table: &[u32],
+        fd: i64,
+        fs: i64,
+        z: i64,
+    ) -> (u8, u32) {
+        let k = if BUILTIN { BUILTIN_ALIGNED } else { self.k };
         // `(fd >> fd_shift).min(tap_max)` when fd is not negative, else 0.
-        let tap = (fd >> self.tap_sh).max(0).min(self.tap_max);
+        let tap = (fd >> k.fd_shift).max(0).min(k.tap_max);
         let specv = if SPEC {
-            let t = ((fs >> self.spec_sh) + 1) >> 1;
-            table[t.max(0).min(self.table_max) as usize]
+            let t = ((fs >> k.fs_shift) + 1) >> 1;
+            table[t.max(0).min(k.table_max) as usize]
         } else {
             0
         };
-        let sum = self.base + tap + ((specv as i64) << self.table_shift);
-        let pix = ((sum >> self.out_shift) as u32).min(self.pix_max) as u8;
-        let zq = (z >> self.zq_sh).max(0).min(self.zq_max) as u32;
+        let sum = self.base + tap + ((specv as i64) << k.table_shift);
+        let pix = ((sum >> k.out_shift) as u32).min(k.pix_max) as u8;
+        let zq = (z >> k.z_shift).max(0).min(k.zq_max) as u32;
         (pix, zq)
     }
 }
@@ -292,11 +294,13 @@ fn step_aligned(r: &mut [i64; 4], mask: u8) {
 
 /// Shade and write one pixel per element of `zrow`/`frow` (the span's next addresses), each
 /// as the clocks of one pixel step the registers; returns the pixels that passed the depth
-/// test. The registers come in and go out in their normal (sign-extended) form.
+/// test. The registers come in and go out in their normal (sign-extended) form. `BUILTIN`:
+/// as in [`Aligned::shade`].
 #[inline(always)]
 fn run_aligned<
     const TWO: bool,
     const SPEC: bool,
+    const BUILTIN: bool,
     const D0: u8,
     const S0: u8,
     const D1: u8,
@@ -314,7 +318,7 @@ fn run_aligned<
     let (mut za, dza) = (*z << a.sh_z, dz << a.sh_z);
     let mut written = 0u64;
     for (zc, fc) in zrow.iter_mut().zip(frow.iter_mut()) {
-        let (pix, zq) = a.shade::<SPEC>(table, d[0], s[0], za);
+        let (pix, zq) = a.shade::<SPEC, BUILTIN>(table, d[0], s[0], za);
         if zq >= *zc {
             *zc = zq;
             *fc = pix;
@@ -344,6 +348,19 @@ mod tests {
         crate::Chip::new(spec, 1, 1).cfg
     }
 
+    #[test]
+    fn the_built_in_spec_runs_the_kernel_with_its_constants_compiled_in() {
+        let spec = Spec::builtin();
+        let cfg = cfg_of(&spec);
+        assert!(cfg.aligned_builtin);
+        assert_eq!(BUILTIN_ALIGNED, spec.output_shifts().aligned(&spec));
+        // Another output stage does not.
+        let mut other = spec.clone();
+        other.output.table_addr_bits -= 1;
+        other.validate("test").unwrap();
+        assert!(!cfg_of(&other).aligned_builtin);
+    }
+
     proptest! {
         /// The left-aligned output stage equals [`output`] on the sign-extended registers, and
         /// the aligned adder equals [`wrap_add`], at random register widths from 48 bits (wide
@@ -367,8 +384,21 @@ mod tests {
             let (fd, fs, z) = ((fd << sd) >> sd, (fs << ss) >> ss, (z << sz) >> sz);
             let a = Aligned::new(&cfg, ambient);
             let (_, _, pix, zq) = output(&cfg, &table, fd, fs, z, specular, ambient);
-            let shade = if specular { Aligned::shade::<true> } else { Aligned::shade::<false> };
+            let shade = if specular {
+                Aligned::shade::<true, false>
+            } else {
+                Aligned::shade::<false, false>
+            };
             prop_assert_eq!(shade(&a, &table, fd << sd, fs << ss, z << sz), (pix, zq));
+            // With the built-in spec's constants compiled in (where they are this spec's).
+            if cfg.aligned_builtin {
+                let shade = if specular {
+                    Aligned::shade::<true, true>
+                } else {
+                    Aligned::shade::<false, true>
+                };
+                prop_assert_eq!(shade(&a, &table, fd << sd, fs << ss, z << sz), (pix, zq));
+            }
             let mut r = [fd << sd, fs << sd, 0, 0];
             step_aligned(&mut r, 0b001);
             prop_assert_eq!(r[0] >> sd, wrap_add(fd, (fs << sd) >> sd, sd));

@@ -10,11 +10,14 @@
 //! path proven equal to stepping clock by clock by `tests/fast_path.rs`). On x86-64 CPUs with
 //! BMI2 that fast path runs a copy of itself compiled for BMI2, chosen once per call (the one
 //! `unsafe` call in the crate, behind the CPU check); [`Driver::portable`] forces the other.
+//! Its pixel loop also has a copy with the built-in spec's output-stage constants compiled in
+//! (`build.rs` writes them from the spec crate), used when a chip's spec has the same ones.
 //!
 //! This crate must not depend on the scene, setup, reference, trace or CLI crates.
 
 use shadelsi_spec::{
-    bits_for, mask, Mode, RegId, Spec, CHANNELS, MAX_MODES, MAX_PHASES, REGS_PER_CHANNEL,
+    bits_for, mask, Mode, OutputShifts, RegId, Spec, CHANNELS, MAX_MODES, MAX_PHASES,
+    REGS_PER_CHANNEL,
 };
 
 mod kernel;
@@ -250,6 +253,10 @@ struct Cfg {
     tap_max: i64,
     z_shift: u32,
     zq_max: i64,
+    /// The output stage's constants for the kernel's left-aligned registers, and whether they
+    /// are the built-in spec's (the kernel then runs a copy with them compiled in).
+    aligned: OutputShifts,
+    aligned_builtin: bool,
 }
 
 /// The pixel pipeline's state: the active bank in the array and the two pipeline registers.
@@ -540,24 +547,27 @@ impl Chip {
             *sh = 64 - spec.channel(RegId::from_flat(i).chan).width;
         }
         let o = &spec.output;
-        let t = o.table_addr_bits;
         let signals = signals::build(spec);
+        let out = spec.output_shifts();
+        let aligned = out.aligned(spec);
         Chip {
             cfg: Cfg {
                 cmodes,
                 reg_sh,
                 z_sh: 64 - spec.depth.width,
                 coord_mask: mask(spec.frame.coord_bits),
-                fd_shift: spec.channels.d.frac - o.frac,
-                fs_shift: spec.channels.s.frac - t - 1,
-                table_max: 1 << t,
-                table_shift: o.frac - o.table_frac,
-                half: if o.frac > 0 { 1 << (o.frac - 1) } else { 0 },
-                out_shift: o.frac,
-                pix_max: mask(o.pixel_bits) as u32,
-                tap_max: mask(o.pixel_bits + 1 + o.frac) as i64,
-                z_shift: spec.depth.frac - spec.depth.zbuf_bits,
-                zq_max: mask(spec.depth.zbuf_bits) as i64,
+                fd_shift: out.fd_shift,
+                fs_shift: out.fs_shift,
+                table_max: out.table_max,
+                table_shift: out.table_shift,
+                half: out.half,
+                out_shift: out.out_shift,
+                pix_max: out.pix_max,
+                tap_max: out.tap_max,
+                z_shift: out.z_shift,
+                zq_max: out.zq_max,
+                aligned,
+                aligned_builtin: aligned == kernel::BUILTIN_ALIGNED,
             },
             p: Pipe::default(),
             bus_mask: mask(bw),

@@ -285,6 +285,47 @@ pub struct Opcodes {
     pub table_pair: u32,
 }
 
+/// The output stage's shifts and limits, derived from the widths (hw-spec/README.md, Output
+/// stage): what the model's stages, and its left-aligned kernel, compute with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct OutputShifts {
+    /// Right shift of f_d to the diffuse tap (at `output.frac` fraction bits).
+    pub fd_shift: u32,
+    /// Right shift of f_s to the table address at one bit more than `table_addr_bits`
+    /// (rounded by +1 and >> 1).
+    pub fs_shift: u32,
+    /// Right shift of z to the z-buffer key.
+    pub z_shift: u32,
+    /// Saturation of the diffuse tap (2^(pixel_bits + 1) at `output.frac` fraction bits).
+    pub tap_max: i64,
+    /// The largest table address, 2^table_addr_bits.
+    pub table_max: i64,
+    /// Left shift of a table entry to `output.frac` fraction bits.
+    pub table_shift: u32,
+    /// The rounding half at `output.frac` fraction bits.
+    pub half: u32,
+    /// Right shift of the sum to the pixel.
+    pub out_shift: u32,
+    /// The largest pixel and z-buffer key.
+    pub pix_max: u32,
+    pub zq_max: i64,
+}
+
+impl OutputShifts {
+    /// The same for registers held left-aligned in 64 bits (a register of width w as
+    /// `value << (64 - w)`): each right shift plus its register's alignment, at most 63 (an
+    /// arithmetic shift by 63 leaves only the sign, as two shifts adding to 64 or more do).
+    pub fn aligned(&self, spec: &Spec) -> OutputShifts {
+        let sh = |f: Fixed, s: u32| (64 - f.width + s).min(63);
+        OutputShifts {
+            fd_shift: sh(spec.channels.d, self.fd_shift),
+            fs_shift: sh(spec.channels.s, self.fs_shift),
+            z_shift: sh(spec.depth.fixed(), self.z_shift),
+            ..*self
+        }
+    }
+}
+
 /// One entry of the mode table.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -416,6 +457,24 @@ impl Spec {
     pub fn builtin() -> Spec {
         Spec::parse(BUILTIN_JSON, "<built-in hw-spec/shadelsi.json>")
             .expect("the built-in hw-spec is valid (checked by the spec crate's tests)")
+    }
+
+    /// The output stage's shifts and limits (see [`OutputShifts`]).
+    pub fn output_shifts(&self) -> OutputShifts {
+        let o = &self.output;
+        let t = o.table_addr_bits;
+        OutputShifts {
+            fd_shift: self.channels.d.frac - o.frac,
+            fs_shift: self.channels.s.frac - t - 1,
+            z_shift: self.depth.frac - self.depth.zbuf_bits,
+            tap_max: mask(o.pixel_bits + 1 + o.frac) as i64,
+            table_max: 1 << t,
+            table_shift: o.frac - o.table_frac,
+            half: if o.frac > 0 { 1 << (o.frac - 1) } else { 0 },
+            out_shift: o.frac,
+            pix_max: mask(o.pixel_bits) as u32,
+            zq_max: mask(self.depth.zbuf_bits) as i64,
+        }
     }
 
     /// Read and validate a specification file.
