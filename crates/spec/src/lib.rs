@@ -971,6 +971,21 @@ mod tests {
         })
         .unwrap_err();
         assert!(e.to_string().contains("missing field `span_queue`"), "{e}");
+        // TABLE_PAIR: its own opcode, and two entries beside the opcode.
+        let e = with(|v| v["opcodes"]["table_pair"] = 4.into()).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "t.json: field `opcodes.table_pair`: opcode 4 is already used by opcodes.table"
+        );
+        let e = with(|v| {
+            v["output"]["frac"] = 7.into();
+            v["output"]["table_frac"] = 7.into();
+        })
+        .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "t.json: field `output.table_frac`: the command needs 30 payload bits, the bus has 28 beside the opcode"
+        );
     }
 
     #[test]
