@@ -764,12 +764,15 @@ impl Chip {
         self.counters.spans += 1;
     }
 
-    /// The array's and pipeline's half of a clock in which the decoder cannot take a word (the
-    /// chip is not drained and [`Chip::front_blocked`] holds; the caller runs the FIFO's half):
-    /// [`Chip::step_inner`] without the front end and without the combinational snapshot,
-    /// which a later clock overwrites.
+    /// The array's and pipeline's half of a clock: the writer, the output stage, the array
+    /// and the span switch. Returns the combinational values of the snapshot (the writer's
+    /// pass; the output stage's table address, entry and pixel). [`Chip::step_inner`] adds
+    /// the front end; the fast path runs this half alone in a clock in which the decoder
+    /// cannot take a word (the chip is not drained and [`Chip::front_blocked`] holds), with
+    /// the FIFO's half after it and without the combinational snapshot, which a later clock
+    /// overwrites.
     #[inline(always)]
-    fn array_clock(&mut self) {
+    fn array_half(&mut self) -> (bool, u32, u32, u8) {
         let queued0 = self.q_len > 0;
         let mut mem = Mem {
             fb: &mut self.fb,
@@ -777,11 +780,11 @@ impl Chip {
             w: self.frame_w,
             h: self.frame_h,
         };
-        let (_, addr) = stage3(&self.p, &mut mem, &mut self.counters);
+        let (pass, addr) = stage3(&self.p, &mut mem, &mut self.counters);
         if addr {
             self.flag(err::ADDR);
         }
-        stage2(&mut self.p, &self.cfg, &self.table);
+        let (idx, specv, pix) = stage2(&mut self.p, &self.cfg, &self.table);
         if self.p.active {
             stage1(&mut self.p, &self.cfg, &mut self.counters);
         } else {
@@ -795,6 +798,7 @@ impl Chip {
         if !self.p.active && queued0 {
             self.take_span();
         }
+        (pass, idx, specv, pix)
     }
 
     /// The active span's row may be written from now on (x wraps at the coordinate width, so
@@ -821,32 +825,8 @@ impl Chip {
     #[inline(always)]
     fn step_inner(&mut self, bus: BusIn) -> bool {
         let full0 = self.q_len == self.queue.len();
-        let queued0 = self.q_len > 0;
         let drained0 = self.drained();
-        let mut mem = Mem {
-            fb: &mut self.fb,
-            zbuf: &mut self.zbuf,
-            w: self.frame_w,
-            h: self.frame_h,
-        };
-        let (pass, addr) = stage3(&self.p, &mut mem, &mut self.counters);
-        if addr {
-            self.flag(err::ADDR);
-        }
-        let (idx, specv, pix) = stage2(&mut self.p, &self.cfg, &self.table);
-        if self.p.active {
-            stage1(&mut self.p, &self.cfg, &mut self.counters);
-        } else {
-            self.p.s2.valid = false;
-            if self.eos_seen && self.fifo_len == 0 && matches!(self.dec, Dec::Idle) {
-                self.counters.idle_clocks += 1;
-            } else {
-                self.counters.stall_clocks += 1;
-            }
-        }
-        if !self.p.active && queued0 {
-            self.take_span();
-        }
+        let (pass, idx, specv, pix) = self.array_half();
         let (pop, ready, accepted) = self.front(bus, full0, drained0);
         self.counters.clocks += 1;
         self.comb = Comb {
@@ -932,8 +912,8 @@ impl Chip {
     /// frame. 0 when that does not hold.
     ///
     /// In such a stretch the two halves of the chip do not interact: the span switch happens
-    /// only on the span's last clock, a TABLE, TABLE_PAIR or FRAME command waits (the pipeline is not
-    /// drained), and the decoder writes only the pending bank and the tail of the span
+    /// only on the span's last clock, a TABLE, TABLE_PAIR or FRAME command waits (the pipeline
+    /// is not drained), and the decoder writes only the pending bank and the tail of the span
     /// queue, which the array does not read.
     #[inline(always)]
     fn stretch(&self) -> u64 {
@@ -1495,7 +1475,7 @@ impl Driver<'_> {
                 // A clock (typically a span's last, with its switch) in which the decoder
                 // waits: the array's half, then the FIFO's. Not the run's last clock, which
                 // stays a plain step for the combinational snapshot.
-                chip.array_clock();
+                chip.array_half();
                 self.fill_blocked(chip, 1);
                 left -= 1;
                 continue;
