@@ -93,3 +93,16 @@ fn the_stimulus_text_round_trips() {
     let p = Stimulus::from_words(&[1, 2]);
     assert_eq!(p.plain_words(), Some(vec![1, 2]));
 }
+
+#[test]
+fn a_power_table_too_small_for_two_banks_is_refused_with_its_field() {
+    let mut spec = Spec::builtin();
+    spec.output.table_addr_bits = 1;
+    spec.validate("test").unwrap();
+    let Err(e) = generate(&spec) else {
+        panic!("the RTL must refuse a 3-entry table");
+    };
+    let msg = e.to_string();
+    assert!(msg.contains("output.table_addr_bits 1"), "{msg}");
+    assert!(msg.contains("at least 2"), "{msg}");
+}
