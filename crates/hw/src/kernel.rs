@@ -378,7 +378,7 @@ mod tests {
             spec.depth.width = wz.max(spec.depth.frac + 1);
             prop_assume!(spec.validate("test").is_ok());
             let cfg = cfg_of(&spec);
-            let table: Vec<u32> = (0..=cfg.table_max as usize).map(|i| table[i % 8] & 0xff).collect();
+            let table: Vec<u32> = (0..=cfg.out.table_max as usize).map(|i| table[i % 8] & 0xff).collect();
             let (sd, ss, sz) = (cfg.reg_sh[0], cfg.reg_sh[REGS_PER_CHANNEL], cfg.z_sh);
             // Registers as the datapath holds them: sign-extended at their widths.
             let (fd, fs, z) = ((fd << sd) >> sd, (fs << ss) >> ss, (z << sz) >> sz);

@@ -243,16 +243,9 @@ struct Cfg {
     reg_sh: [u32; NREGS],
     z_sh: u32,
     coord_mask: u64,
-    fd_shift: u32,
-    fs_shift: u32,
-    table_max: i64,
-    table_shift: u32,
-    half: u32,
-    out_shift: u32,
-    pix_max: u32,
-    tap_max: i64,
-    z_shift: u32,
-    zq_max: i64,
+    /// The output stage's shifts and limits (for the registers as the stage functions hold
+    /// them, sign-extended).
+    out: OutputShifts,
     /// The output stage's constants for the kernel's left-aligned registers, and whether they
     /// are the built-in spec's (the kernel then runs a copy with them compiled in).
     aligned: OutputShifts,
@@ -305,17 +298,18 @@ fn output(
     let tap = if fd < 0 {
         0
     } else {
-        (fd >> cfg.fd_shift).min(cfg.tap_max)
+        (fd >> cfg.out.fd_shift).min(cfg.out.tap_max)
     };
     let (mut idx, mut specv) = (0u32, 0u32);
     if specular {
-        let t = ((fs >> cfg.fs_shift) + 1) >> 1;
-        idx = t.clamp(0, cfg.table_max) as u32;
+        let t = ((fs >> cfg.out.fs_shift) + 1) >> 1;
+        idx = t.clamp(0, cfg.out.table_max) as u32;
         specv = table[idx as usize];
     }
-    let sum = ambient as i64 + tap + ((specv as i64) << cfg.table_shift);
-    let pix = (((sum + cfg.half as i64) >> cfg.out_shift) as u32).min(cfg.pix_max) as u8;
-    let zq = (z >> cfg.z_shift).clamp(0, cfg.zq_max) as u32;
+    let sum = ambient as i64 + tap + ((specv as i64) << cfg.out.table_shift);
+    let pix =
+        (((sum + cfg.out.half as i64) >> cfg.out.out_shift) as u32).min(cfg.out.pix_max) as u8;
+    let zq = (z >> cfg.out.z_shift).clamp(0, cfg.out.zq_max) as u32;
     (idx, specv, pix, zq)
 }
 
@@ -556,16 +550,7 @@ impl Chip {
                 reg_sh,
                 z_sh: 64 - spec.depth.width,
                 coord_mask: mask(spec.frame.coord_bits),
-                fd_shift: out.fd_shift,
-                fs_shift: out.fs_shift,
-                table_max: out.table_max,
-                table_shift: out.table_shift,
-                half: out.half,
-                out_shift: out.out_shift,
-                pix_max: out.pix_max,
-                tap_max: out.tap_max,
-                z_shift: out.z_shift,
-                zq_max: out.zq_max,
+                out,
                 aligned,
                 aligned_builtin: aligned == kernel::BUILTIN_ALIGNED,
             },
@@ -1442,7 +1427,7 @@ impl Driver<'_> {
 
     fn run_fast(&mut self, chip: &mut Chip, clocks: u64) -> bool {
         #[cfg(target_arch = "x86_64")]
-        if self.bmi2 && std::arch::is_x86_feature_detected!("bmi2") {
+        if self.bmi2 && has_bmi2() {
             // SAFETY: `run_fast_bmi2` needs BMI2, and the CPU has it (checked just above).
             return unsafe { self.run_fast_bmi2(chip, clocks) };
         }
@@ -1502,11 +1487,24 @@ impl Driver<'_> {
 /// Which build of the untraced fast path [`Driver::run`] uses on this CPU: `"bmi2"` or
 /// `"portable"`.
 pub fn fast_path_build() -> &'static str {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("bmi2") {
-        return "bmi2";
+    if has_bmi2() {
+        "bmi2"
+    } else {
+        "portable"
     }
-    "portable"
+}
+
+/// Whether this CPU runs the fast path's BMI2 copy.
+#[inline]
+fn has_bmi2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("bmi2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
 }
 
 /// Drive `words` through the chip until it drains, or until `max_clocks`.
