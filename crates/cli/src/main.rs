@@ -6,10 +6,12 @@
 mod cmd_bench;
 mod cmd_compare;
 mod cmd_cosim;
+mod cmd_curve;
 mod cmd_diff_trace;
 mod cmd_machband;
 mod cmd_reference;
 mod cmd_render;
+mod cmd_report;
 mod cmd_rtl;
 mod cmd_scenes;
 mod cmd_setup;
@@ -100,6 +102,16 @@ enum Cmd {
         after_help = "Examples:\n  shadelsi cosim --scene triangle --method kai-cubic --sim both\n  shadelsi cosim --bench"
     )]
     Cosim(cmd_cosim::Args),
+    /// The paper's one-dimensional analysis: each method's largest error along a span, per angle.
+    #[command(
+        after_help = "Examples:\n  shadelsi curve\n  shadelsi curve --angles 10,20,30,45,60,90 --json\n  shadelsi curve --out curve.png"
+    )]
+    Curve(cmd_curve::Args),
+    /// Rebuild the generated tables and figures of docs/results.md and docs/paper.md (--check: verify them).
+    #[command(
+        after_help = "Examples:\n  shadelsi report\n  shadelsi report --check\n  shadelsi report --only curve,ledger"
+    )]
+    Report(cmd_report::Args),
 }
 
 fn main() {
@@ -118,6 +130,8 @@ fn main() {
         Cmd::Bench(a) => cmd_bench::run(a),
         Cmd::Rtl(a) => cmd_rtl::run(a),
         Cmd::Cosim(a) => cmd_cosim::run(a),
+        Cmd::Curve(a) => cmd_curve::run(a),
+        Cmd::Report(a) => cmd_report::run(a),
     };
     if let Err(e) = r {
         eprintln!("error: {e:#}");
