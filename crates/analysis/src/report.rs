@@ -441,7 +441,9 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
 pub fn run(root: &Path, exe: Option<PathBuf>, o: &Options) -> Result<Outcome, String> {
     for n in &o.only {
         if !SECTIONS.iter().any(|s| s.name == n) {
-            let names: Vec<&str> = SECTIONS.iter().map(|s| s.name).collect();
+            let mut names: Vec<&str> = SECTIONS.iter().map(|s| s.name).collect();
+            names.sort_unstable();
+            names.dedup();
             return Err(format!(
                 "--only: unknown section `{n}`, expected one of {}",
                 names.join(", ")
@@ -474,10 +476,12 @@ pub fn run(root: &Path, exe: Option<PathBuf>, o: &Options) -> Result<Outcome, St
             }
             out.built.push(format!("{doc}:{}", s.name));
         }
-        if !o.check && text != orig {
-            write_atomic(&path, text.as_bytes())?;
+        if text != orig {
+            c.files.push((doc.to_string(), text.into_bytes()));
         }
     }
+    // Everything is generated before anything is written: a failing section leaves every
+    // file as it was.
     if !o.check {
         for (p, bytes) in &c.files {
             write_atomic(&root.join(p), bytes)?;
@@ -485,4 +489,35 @@ pub fn run(root: &Path, exe: Option<PathBuf>, o: &Options) -> Result<Outcome, St
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn splice_replaces_only_the_block() {
+        let t = "a\n<!-- generated:x -->\nold\n<!-- end:x -->\nb\n";
+        let u = splice(t, "x", "new\n").unwrap();
+        assert_eq!(u, "a\n<!-- generated:x -->\nnew\n<!-- end:x -->\nb\n");
+        assert_eq!(block(&u, "x"), Some("new\n"));
+        assert!(splice(t, "y", "z").unwrap_err().contains("generated:y"));
+        assert!(splice("<!-- generated:x -->\n", "x", "z")
+            .unwrap_err()
+            .contains("end:x"));
+    }
+
+    #[test]
+    fn section_names_are_unique_per_doc() {
+        for (i, a) in SECTIONS.iter().enumerate() {
+            for b in &SECTIONS[i + 1..] {
+                assert!(
+                    a.name != b.name || a.doc != b.doc,
+                    "{} twice in {}",
+                    a.name,
+                    a.doc
+                );
+            }
+        }
+    }
 }

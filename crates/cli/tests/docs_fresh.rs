@@ -21,7 +21,15 @@ fn committed_tables_match_a_fresh_run() {
         "stale docs (regenerate with `cargo run --release -p shadelsi -- report`):\n{stdout}{stderr}"
     );
     // Every checked block was found and compared (a block whose markers went missing is stale).
-    assert!(stdout.contains("checked 13 sections"), "{stdout}");
+    let checked = shadelsi_analysis::report::SECTIONS
+        .iter()
+        .filter(|s| s.checked)
+        .count();
+    assert!(checked >= 13, "the check covers {checked} sections");
+    assert!(
+        stdout.contains(&format!("checked {checked} sections")),
+        "{stdout}"
+    );
 }
 
 #[test]
