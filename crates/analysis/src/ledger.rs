@@ -47,6 +47,62 @@ pub fn stress_rows(spec: &Spec) -> Result<Vec<StressRow>, String> {
     Ok(v)
 }
 
+/// Pixels per clock of the scene files under `dir` (sorted by name) with Gouraud and the
+/// cubic; an empty list when the directory does not exist.
+pub fn corpus_rows(spec: &Spec, dir: &std::path::Path) -> Result<Vec<(String, StressRow)>, String> {
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return Ok(Vec::new());
+    };
+    let mut files: Vec<std::path::PathBuf> = rd
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    let mut v = Vec::new();
+    for f in files {
+        let scene = shadelsi_scene::load(&f).map_err(|e| e.to_string())?;
+        for m in [Method::Gouraud, Method::KaiCubic] {
+            let (ppc, avg, counters, setup) = scenes::throughput_of(spec, &scene, m)?;
+            v.push((
+                scene.name.clone(),
+                StressRow {
+                    triangles: setup.stats.triangles,
+                    method: m,
+                    avg_span: avg,
+                    words: setup.stats.words,
+                    pixels: counters.pixels,
+                    clocks: counters.clocks,
+                    ppc,
+                },
+            ));
+        }
+    }
+    Ok(v)
+}
+
+pub fn corpus_markdown(rows: &[(String, StressRow)], dir: &str) -> String {
+    if rows.is_empty() {
+        return format!("No scene files (`*.json`) under `{dir}` at this commit.\n");
+    }
+    let mut s = String::from(
+        "| scene | triangles drawn | method | avg span (px) | command words | pixels | clocks | pixels/clock |\n\
+         |---|---:|---|---:|---:|---:|---:|---:|\n",
+    );
+    for (name, r) in rows {
+        s += &format!(
+            "| {name} | {} | {} | {:.1} | {} | {} | {} | {:.3} |\n",
+            r.triangles,
+            r.method.name(),
+            r.avg_span,
+            r.words,
+            r.pixels,
+            r.clocks,
+            r.ppc
+        );
+    }
+    s
+}
+
 pub fn stress_markdown(rows: &[StressRow]) -> String {
     let mut s = String::from(
         "| stress mesh (1920x1080) | method | avg span (px) | command words | pixels | clocks | pixels/clock |\n\

@@ -122,6 +122,10 @@ pub const SECTIONS: &[Section] = &[
     lib("throughput", RESULTS, |c| {
         c.cells().map(|(k, s)| scenes::throughput_markdown(k, s))
     }),
+    lib("throughput-corpus", RESULTS, |c| {
+        let rows = ledger::corpus_rows(&c.spec, &c.root.join(CORPUS))?;
+        Ok(ledger::corpus_markdown(&rows, CORPUS))
+    }),
     lib("throughput-stress", RESULTS, |c| {
         c.stress().map(|v| ledger::stress_markdown(&v))
     }),
@@ -139,6 +143,9 @@ pub const SECTIONS: &[Section] = &[
     }),
     lib("ledger", PAPER, ledger::ledger_markdown),
 ];
+
+/// The real meshes' scene files, relative to the repository root (optional).
+pub const CORPUS: &str = "tests/corpus";
 
 /// The angles of the curve table (the issue's `--angles` example).
 pub const CURVE_ANGLES: [f64; 6] = [10.0, 20.0, 30.0, 45.0, 60.0, 90.0];
