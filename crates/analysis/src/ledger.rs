@@ -2,7 +2,7 @@
 //! measures it and a verdict), and the smaller tables it draws on: the bus-bound stress
 //! meshes, the one- against two-dimensional Mach bands, and the bench figures.
 
-use crate::curve::{curve_table, fmt_lsb, CurveMethod, Span, LSB};
+use crate::curve::{curve_table, fmt_lsb, CurveMethod, CurveTable, Span, LSB};
 use crate::report::{Ctx, CURVE_ANGLES};
 use crate::scanline::{line_table, LineMethod, Scanline};
 use crate::scenes;
@@ -245,8 +245,8 @@ pub fn ledger_markdown(c: &mut Ctx) -> Result<String, String> {
 fn curve_rows() -> String {
     let t = curve_table(&CURVE_ANGLES);
     let at = |a: f64| CURVE_ANGLES.iter().position(|&x| x == a).unwrap_or(0);
-    let (i30, i90) = (at(30.0), at(90.0));
-    let [g, ty, q, cu] = [0, 1, 2, 3];
+    let i30 = at(30.0);
+    let [ty, q, cu] = [1, 2, 3];
     let s30 = Span::at_angle(30.0);
     let mut s = String::new();
     // Eq. 2 and 4: |n'|^2 = 1 - 2 A t(1-t) exactly.
@@ -331,6 +331,16 @@ fn curve_rows() -> String {
         "disagrees as printed",
         "OCR or typesetting drops the 3s of B1, B2 (method.md section 4)",
     );
+    s += &derivative_rows(&t, &s30);
+    s
+}
+
+/// The rows of eq. 7, the cubic against Taylor, Figure 1 and eq. 8.
+fn derivative_rows(t: &CurveTable, s30: &Span) -> String {
+    let at = |a: f64| CURVE_ANGLES.iter().position(|&x| x == a).unwrap_or(0);
+    let (i30, i90) = (at(30.0), at(90.0));
+    let [g, ty, q, cu] = [0, 1, 2, 3];
+    let mut s = String::new();
     let printed7 = length(sub(
         scale(sub(s30.cubic_points()[1], s30.cubic_points()[2]), 3.0),
         s30.phong_dt(0.0),
