@@ -343,14 +343,18 @@ fn bench_section(c: &Ctx) -> Result<String, String> {
         serde_json::from_str(&run_cli(c, args)?)
             .map_err(|e| format!("`shadelsi {}`: {e}", args.join(" ")))
     };
+    // The machine is shared: its load says how far to trust the figures.
+    let load = std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|l| l.split_whitespace().next().map(str::to_string));
+    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
     let full = parse(&full_args)?;
     let model = parse(&model_args)?;
-    Ok(ledger::bench_markdown(
-        &full,
-        &model,
-        &full_args.join(" "),
-        &model_args.join(" "),
-    ))
+    let mut md = ledger::bench_markdown(&full, &model, &full_args.join(" "), &model_args.join(" "));
+    if let Some(l) = load {
+        md += &format!("\nLoad average (1 min) when the bench started: {l}, on {cores} cores.\n");
+    }
+    Ok(md)
 }
 
 /// Generate one section's content (and queue its files in `c`).
