@@ -7,13 +7,17 @@ use std::sync::OnceLock;
 
 use crate::camera::{Camera, Projection};
 use crate::error::SceneError;
+use crate::fit::{bounds_of, fit, Bounds};
 use crate::format::{
-    CameraDef, CylinderDef, IcosphereDef, MeshDef, ObjDef, PlaneDef, ScaleDef, SceneFile,
+    CameraDef, CylinderDef, FitDef, IcosphereDef, MeshDef, ObjDef, PlaneDef, ScaleDef, SceneFile,
     ScreenTrianglesDef, TorusDef, TransformDef, UvSphereDef,
 };
 use crate::math::{normalize, V3};
+use crate::project::{project, Dropped, Job};
 use crate::shapes::{self, WorldMesh};
-use crate::{halfway, Material, ScreenMesh, ScreenScene};
+use crate::{
+    halfway, Loaded, Material, MeshBounds, SceneBounds, ScreenMesh, ScreenScene, TriangleCounts,
+};
 
 /// Width of the chip's screen coordinates, from the built-in hw-spec (`frame.coord_bits`).
 pub fn coord_bits() -> u32 {
@@ -116,12 +120,29 @@ impl Ctx<'_> {
     fn camera(
         &self,
         def: &Option<CameraDef>,
+        bounds: Option<&Bounds>,
         width: u32,
         height: u32,
     ) -> Result<Camera, SceneError> {
-        let def = def
+        let mut def = def
             .clone()
             .unwrap_or_else(|| CameraDef::Perspective(Default::default()));
+        let fitted = matches!(def, CameraDef::Fit(_));
+        if let CameraDef::Fit(fd) = &def {
+            let f = |s: &str| format!("camera.fit{}{s}", if s.is_empty() { "" } else { "." });
+            self.vector(&f("direction"), fd.direction)?;
+            self.vector(&f("up"), fd.up)?;
+            let b = bounds.ok_or_else(|| self.err(f(""), "there are no meshes to frame"))?;
+            let c = fit(fd, b, width, height).map_err(|(field, m)| self.err(f(field), m))?;
+            def = CameraDef::Perspective(crate::format::PerspectiveDef {
+                eye: c.eye,
+                target: c.target,
+                up: c.up,
+                fov_y_deg: c.fov_y_deg,
+                near: c.near,
+                far: c.far,
+            });
+        }
         let (base, eye, target, up, near, far) = match &def {
             CameraDef::Perspective(p) => {
                 ("camera.perspective", p.eye, p.target, p.up, p.near, p.far)
@@ -129,7 +150,9 @@ impl Ctx<'_> {
             CameraDef::Orthographic(o) => {
                 ("camera.orthographic", o.eye, o.target, o.up, o.near, o.far)
             }
+            CameraDef::Fit(_) => return Err(self.err("camera.fit", "internal: not resolved")),
         };
+        let base = if fitted { "camera.fit" } else { base };
         let f = |s: &str| format!("{base}.{s}");
         self.vector(&f("eye"), eye)?;
         self.vector(&f("target"), target)?;
@@ -157,6 +180,7 @@ impl Ctx<'_> {
                     scale: height as f64 / h,
                 }
             }
+            CameraDef::Fit(_) => return Err(self.err(base, "internal: not resolved")),
         };
         if far <= near {
             return Err(self.err(
@@ -225,7 +249,7 @@ pub(crate) fn build(
     file: &str,
     base_dir: &Path,
     default_name: &str,
-) -> Result<ScreenScene, SceneError> {
+) -> Result<Loaded, SceneError> {
     let cx = Ctx { file };
     let max = max_frame_side();
     for (field, v) in [("width", sf.width), ("height", sf.height)] {
@@ -262,13 +286,10 @@ pub(crate) fn build(
 
     // Light and normals are in world space when a camera is involved.
     let world = sf.camera.is_some() || sf.meshes.iter().any(|m| m.screen_triangles.is_none());
-    let camera = if world {
-        Some(cx.camera(&sf.camera, width, height)?)
-    } else {
-        None
-    };
 
-    let mut meshes = Vec::new();
+    // Every mesh first (a fit camera needs their bounds), then the camera, then projection.
+    let mut pending: Vec<Pending> = Vec::new();
+    let mut counts = TriangleCounts::default();
     let mut warnings = Vec::new();
     let mut notes = Vec::new();
     if sf.meshes.is_empty() {
@@ -323,7 +344,9 @@ pub(crate) fn build(
                 &label,
                 &mut warnings,
             )?;
-            meshes.push(mesh);
+            counts.read += mesh.triangles.len();
+            counts.drawn += mesh.triangles.len();
+            pending.push(Pending::Screen(mesh));
             continue;
         }
 
@@ -389,21 +412,90 @@ pub(crate) fn build(
                 "the coordinates are too large (not finite after the transform)",
             ));
         }
+        pending.push(Pending::World {
+            mesh: wm,
+            base,
+            label,
+            material,
+            two_sided: def.two_sided,
+        });
+    }
+
+    let world_meshes = || {
+        pending.iter().filter_map(|p| match p {
+            Pending::World { mesh, .. } => Some(mesh),
+            Pending::Screen(_) => None,
+        })
+    };
+    let all = bounds_of(world_meshes());
+    let camera = if world {
+        Some(cx.camera(&sf.camera, all.as_ref(), width, height)?)
+    } else {
+        None
+    };
+    let fit_def = match &sf.camera {
+        Some(CameraDef::Fit(f)) => f.clone(),
+        _ => FitDef::default(),
+    };
+    let bounds = SceneBounds {
+        meshes: pending
+            .iter()
+            .filter_map(|p| match p {
+                Pending::World { mesh, label, .. } => Some(MeshBounds {
+                    mesh: label.clone(),
+                    triangles: mesh.triangles.len(),
+                    bounds: bounds_of(std::iter::once(mesh)),
+                }),
+                Pending::Screen(_) => None,
+            })
+            .collect(),
+        all,
+        fit: all.and_then(|b| fit(&fit_def, &b, width, height).ok()),
+    };
+
+    let mut meshes = Vec::new();
+    for p in pending {
+        let (wm, base, label, material, two_sided) = match p {
+            Pending::Screen(m) => {
+                meshes.push(m);
+                continue;
+            }
+            Pending::World {
+                mesh,
+                base,
+                label,
+                material,
+                two_sided,
+            } => (mesh, base, label, material, two_sided),
+        };
         let camera = camera
             .as_ref()
             .ok_or_else(|| cx.err(&base, "internal: no camera"))?;
-        let mesh = project(
-            &cx,
-            &base,
-            &label,
-            &wm,
+        let job = Job {
+            mesh: &wm,
             camera,
             material,
+            two_sided,
             width,
             height,
+        };
+        let before = counts;
+        let (mesh, dropped) = project(&job, &mut counts);
+        if mesh.positions.iter().flatten().any(|c| !c.is_finite()) {
+            return Err(cx.err(
+                &base,
+                "the transformed coordinates are too large (not finite in screen space)",
+            ));
+        }
+        mesh_messages(
+            &label,
+            &job,
+            &before,
+            &counts,
+            &dropped,
             &mut warnings,
             &mut notes,
-        )?;
+        );
         meshes.push(mesh);
     }
 
@@ -411,7 +503,7 @@ pub(crate) fn build(
         Some(c) => normalize(c.direction_to_screen(light)).unwrap_or(light),
         None => light,
     };
-    Ok(ScreenScene {
+    let scene = ScreenScene {
         name: sf.name.unwrap_or_else(|| default_name.to_string()),
         width,
         height,
@@ -421,7 +513,73 @@ pub(crate) fn build(
         meshes,
         warnings,
         notes,
+    };
+    Ok(Loaded {
+        scene,
+        counts,
+        bounds,
     })
+}
+
+/// A mesh read but not yet projected.
+enum Pending {
+    Screen(ScreenMesh),
+    World {
+        mesh: WorldMesh,
+        base: String,
+        label: String,
+        material: usize,
+        two_sided: bool,
+    },
+}
+
+/// The warnings and notes of one projected mesh, from its counts.
+fn mesh_messages(
+    label: &str,
+    job: &Job,
+    before: &TriangleCounts,
+    after: &TriangleCounts,
+    dropped: &Dropped,
+    warnings: &mut Vec<String>,
+    notes: &mut Vec<String>,
+) {
+    let total = job.mesh.triangles.len();
+    let camera = job.camera;
+    let culled = after.back_faces - before.back_faces;
+    if culled > 0 {
+        notes.push(format!(
+            "{label}: culled {culled} of {total} triangles as back faces"
+        ));
+    }
+    let clipped = after.clipped - before.clipped;
+    if clipped > 0 {
+        notes.push(format!(
+            "{label}: clipped {clipped} of {total} triangles at the near or far plane"
+        ));
+    }
+    if dropped.near > 0 {
+        warnings.push(format!(
+            "{label}: dropped {} of {total} triangles wholly nearer than the near plane ({})",
+            dropped.near, camera.near
+        ));
+    }
+    if dropped.far > 0 {
+        warnings.push(format!(
+            "{label}: dropped {} of {total} triangles wholly beyond the far plane ({})",
+            dropped.far, camera.far
+        ));
+    }
+    let (width, height) = (job.width, job.height);
+    if dropped.outside_frame > 0 {
+        warnings.push(format!(
+            "{label}: {} triangles reach outside the {width}x{height} frame (the \
+             rasteriser clips them)",
+            dropped.outside_frame
+        ));
+    }
+    if after.drawn == before.drawn && total > 0 {
+        warnings.push(format!("{label}: no triangle is visible"));
+    }
 }
 
 fn limit(cx: &Ctx, base: &str, n: u64) -> Result<(), SceneError> {
@@ -501,106 +659,8 @@ pub(crate) fn screen_area2(a: V3, b: V3, c: V3) -> f64 {
     (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
 }
 
-fn inside_frame(p: V3, width: u32, height: u32) -> bool {
+pub(crate) fn inside_frame(p: V3, width: u32, height: u32) -> bool {
     p[0] >= 0.0 && p[0] <= width as f64 && p[1] >= 0.0 && p[1] <= height as f64
-}
-
-#[allow(clippy::too_many_arguments)]
-fn project(
-    cx: &Ctx,
-    base: &str,
-    label: &str,
-    m: &WorldMesh,
-    camera: &Camera,
-    material: usize,
-    width: u32,
-    height: u32,
-    warnings: &mut Vec<String>,
-    notes: &mut Vec<String>,
-) -> Result<ScreenMesh, SceneError> {
-    let depth: Vec<f64> = m.positions.iter().map(|&p| camera.depth(p)).collect();
-    let screen: Vec<Option<V3>> = m.positions.iter().map(|&p| camera.project(p)).collect();
-    let (mut near, mut far, mut culled, mut outside) = (0usize, 0usize, 0usize, 0usize);
-    let mut remap = vec![u32::MAX; m.positions.len()];
-    let mut out = ScreenMesh {
-        positions: Vec::new(),
-        normals: Vec::new(),
-        triangles: Vec::new(),
-        material,
-    };
-    for t in &m.triangles {
-        let [a, b, c] = t.map(|i| i as usize);
-        if [a, b, c].iter().any(|&i| i >= m.positions.len()) {
-            return Err(cx.err(base, "internal: vertex index out of range"));
-        }
-        let d = [depth[a], depth[b], depth[c]];
-        if d.iter().any(|&d| d < camera.near) {
-            near += 1;
-            continue;
-        }
-        if d.iter().any(|&d| d > camera.far) {
-            far += 1;
-            continue;
-        }
-        let (Some(pa), Some(pb), Some(pc)) = (screen[a], screen[b], screen[c]) else {
-            near += 1;
-            continue;
-        };
-        if [pa, pb, pc].iter().flatten().any(|c| !c.is_finite()) {
-            return Err(cx.err(
-                base,
-                "the transformed coordinates are too large (not finite in screen space)",
-            ));
-        }
-        if screen_area2(pa, pb, pc) >= 0.0 {
-            culled += 1;
-            continue;
-        }
-        if ![pa, pb, pc].iter().all(|&p| inside_frame(p, width, height)) {
-            outside += 1;
-        }
-        let mut tri = [0u32; 3];
-        for (k, &v) in [a, b, c].iter().enumerate() {
-            if remap[v] == u32::MAX {
-                remap[v] = out.positions.len() as u32;
-                out.positions.push(screen[v].unwrap_or_default());
-                let n = camera.direction_to_screen(m.normals[v]);
-                out.normals.push(normalize(n).unwrap_or([0.0, 0.0, 1.0]));
-            }
-            tri[k] = remap[v];
-        }
-        out.triangles.push(tri);
-    }
-    let total = m.triangles.len();
-    if culled > 0 {
-        notes.push(format!(
-            "{label}: culled {culled} of {total} triangles as back faces"
-        ));
-    }
-    if near > 0 {
-        warnings.push(format!(
-            "{label}: dropped {near} of {total} triangles with a vertex nearer than the near \
-             plane ({}); triangles are not clipped",
-            camera.near
-        ));
-    }
-    if far > 0 {
-        warnings.push(format!(
-            "{label}: dropped {far} of {total} triangles with a vertex beyond the far plane \
-             ({}); triangles are not clipped",
-            camera.far
-        ));
-    }
-    if outside > 0 {
-        warnings.push(format!(
-            "{label}: {outside} triangles reach outside the {width}x{height} frame (the \
-             rasteriser clips them)"
-        ));
-    }
-    if out.triangles.is_empty() && total > 0 {
-        warnings.push(format!("{label}: no triangle is visible"));
-    }
-    Ok(out)
 }
 
 #[allow(clippy::too_many_arguments)]

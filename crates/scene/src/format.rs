@@ -43,12 +43,37 @@ pub struct LightDef {
     pub direction: V3,
 }
 
-/// A camera: `{"orthographic": {...}}` or `{"perspective": {...}}`.
+/// A camera: `{"orthographic": {...}}`, `{"perspective": {...}}` or `{"fit": {...}}`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum CameraDef {
     Orthographic(OrthographicDef),
     Perspective(PerspectiveDef),
+    Fit(FitDef),
+}
+
+/// A perspective camera placed to frame the meshes' bounding sphere.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(default, deny_unknown_fields, expecting = "a fit camera object")]
+pub struct FitDef {
+    /// The direction the camera looks along (from the eye toward the meshes).
+    pub direction: V3,
+    pub up: V3,
+    /// Vertical field of view in degrees.
+    pub fov_y_deg: f64,
+    /// Room around the bounding sphere, as a fraction of its radius.
+    pub margin: f64,
+}
+
+impl Default for FitDef {
+    fn default() -> Self {
+        FitDef {
+            direction: [0.0, 0.0, -1.0],
+            up: [0.0, 1.0, 0.0],
+            fov_y_deg: 30.0,
+            margin: 0.05,
+        }
+    }
 }
 
 /// An orthographic camera.
@@ -136,6 +161,9 @@ pub struct MeshDef {
     pub material: Option<String>,
     #[serde(default)]
     pub transform: Option<TransformDef>,
+    /// Draw back faces with flipped normals instead of culling them.
+    #[serde(default)]
+    pub two_sided: bool,
 }
 
 /// Scale, then rotate (about X, then Y, then Z), then translate.
@@ -270,6 +298,9 @@ pub struct ObjDef {
     /// Compute area-weighted smooth normals even when the file has normals.
     #[serde(default)]
     pub smooth_normals: bool,
+    /// Computed normals are split where faces meet at a sharper angle than this (degrees).
+    #[serde(default)]
+    pub crease_angle_deg: Option<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]

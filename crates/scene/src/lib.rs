@@ -14,9 +14,10 @@
 //! for a value that is not allowed. [`stress_scene`] makes a large synthetic scene for
 //! benchmarks.
 //!
-//! Camera meshes are back-face culled; triangles with a vertex outside the near/far range are
-//! dropped, not clipped; both are reported in [`ScreenScene::warnings`]. Front faces of camera
-//! meshes appear counter-clockwise on screen (negative signed area with y down).
+//! Camera meshes are clipped to the near and far planes (a cut triangle becomes one or two,
+//! with normals and depth interpolated) and back-face culled, or drawn with flipped normals
+//! when `two_sided`; [`Loaded::counts`] says how many triangles went which way. Every kept
+//! camera triangle appears counter-clockwise on screen (negative signed area with y down).
 //!
 //! This crate must not depend on the raster, setup, hw, reference, trace or CLI crates.
 
@@ -26,16 +27,21 @@ use serde::{Deserialize, Serialize};
 
 mod build;
 mod camera;
+mod clip;
 mod error;
+mod fit;
 mod format;
 mod jsonpath;
 pub mod math;
+mod normals;
 mod obj;
+mod project;
 mod shapes;
 mod stress;
 
 pub use build::{coord_bits, default_material, max_frame_side, MAX_MESH_TRIANGLES};
 pub use error::SceneError;
+pub use fit::{Bounds, FitCamera};
 use math::{add, normalize};
 pub use stress::stress_scene;
 
@@ -104,6 +110,68 @@ impl ScreenScene {
     }
 }
 
+/// What happened to the input triangles while the scene was built (over all meshes).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct TriangleCounts {
+    /// Triangles in the input (OBJ faces after triangulation, procedural, screen).
+    pub read: usize,
+    /// Triangles handed to the setup and the reference; a clipped triangle may give two.
+    pub drawn: usize,
+    /// Input triangles culled as back faces (seen from behind).
+    pub back_faces: usize,
+    /// Input triangles wholly before the near or beyond the far plane (outside the frustum).
+    pub outside: usize,
+    /// Input triangles cut by the near or far plane (and kept in part).
+    pub clipped: usize,
+    /// Input triangles skipped as degenerate: no computable normal, or no area on screen.
+    pub degenerate: usize,
+    /// Drawn triangles that are back faces of two-sided meshes, drawn with flipped normals.
+    pub flipped: usize,
+}
+
+impl std::fmt::Display for TriangleCounts {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "read {}, drawn {}; culled {} back-facing, {} outside the near/far range; \
+             clipped {} at near/far; skipped {} degenerate",
+            self.read, self.drawn, self.back_faces, self.outside, self.clipped, self.degenerate
+        )?;
+        if self.flipped > 0 {
+            write!(f, "; {} back faces drawn two-sided", self.flipped)?;
+        }
+        Ok(())
+    }
+}
+
+/// One camera mesh's world-space bounds.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MeshBounds {
+    /// `meshes[i] (kind)`.
+    pub mesh: String,
+    pub triangles: usize,
+    /// None for a mesh without triangles.
+    pub bounds: Option<Bounds>,
+}
+
+/// The world-space bounds of a scene's camera meshes (screen-space meshes are left out), and
+/// the camera that `"camera": {"fit": {...}}` makes of them.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SceneBounds {
+    pub meshes: Vec<MeshBounds>,
+    pub all: Option<Bounds>,
+    /// The fit camera: the scene's own `fit` settings, or the defaults.
+    pub fit: Option<FitCamera>,
+}
+
+/// A scene with what its build counted and measured.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Loaded {
+    pub scene: ScreenScene,
+    pub counts: TriangleCounts,
+    pub bounds: SceneBounds,
+}
+
 /// The halfway vector for a light direction, with V = (0, 0, 1).
 pub fn halfway(light: [f64; 3]) -> [f64; 3] {
     normalize(add(light, [0.0, 0.0, 1.0])).unwrap_or([0.0, 0.0, 1.0])
@@ -158,12 +226,21 @@ pub fn builtin_json(name: &str) -> Option<&'static str> {
 
 /// A built-in scene by name, parsed from its JSON text by [`parse`].
 pub fn builtin(name: &str) -> Option<ScreenScene> {
+    builtin_full(name).map(|l| l.scene)
+}
+
+fn builtin_full(name: &str) -> Option<Loaded> {
     let text = builtin_json(name)?;
-    parse(text, &format!("scenes/{name}.json"), Path::new(".")).ok()
+    parse_full(text, &format!("scenes/{name}.json"), Path::new(".")).ok()
 }
 
 /// Load a scene file. OBJ paths in it are relative to the file's directory.
 pub fn load(path: &Path) -> Result<ScreenScene, SceneError> {
+    load_full(path).map(|l| l.scene)
+}
+
+/// [`load`], with the triangle counts and bounds.
+pub fn load_full(path: &Path) -> Result<Loaded, SceneError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
         file: file.clone(),
@@ -173,12 +250,17 @@ pub fn load(path: &Path) -> Result<ScreenScene, SceneError> {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    parse(&text, &file, base)
+    parse_full(&text, &file, base)
 }
 
 /// Parse scene text. `file` names the text in messages (and gives the default scene name,
 /// its stem); OBJ paths are relative to `base_dir`.
 pub fn parse(text: &str, file: &str, base_dir: &Path) -> Result<ScreenScene, SceneError> {
+    parse_full(text, file, base_dir).map(|l| l.scene)
+}
+
+/// [`parse`], with the triangle counts and bounds.
+pub fn parse_full(text: &str, file: &str, base_dir: &Path) -> Result<Loaded, SceneError> {
     // serde would also take a struct written as an array; a scene is an object.
     if let Some((i, c)) = text.char_indices().find(|(_, c)| !c.is_whitespace()) {
         if c != '{' {
@@ -208,12 +290,17 @@ pub fn parse(text: &str, file: &str, base_dir: &Path) -> Result<ScreenScene, Sce
 /// A built-in scene name, else a scene file path. Built-in names win over files of the same
 /// name.
 pub fn resolve(name_or_path: &str) -> Result<ScreenScene, SceneError> {
-    if let Some(s) = builtin(name_or_path) {
+    resolve_full(name_or_path).map(|l| l.scene)
+}
+
+/// [`resolve`], with the triangle counts and bounds.
+pub fn resolve_full(name_or_path: &str) -> Result<Loaded, SceneError> {
+    if let Some(s) = builtin_full(name_or_path) {
         return Ok(s);
     }
     let path = Path::new(name_or_path);
     if path.is_file() {
-        return load(path);
+        return load_full(path);
     }
     Err(SceneError::UnknownScene {
         name: name_or_path.to_string(),

@@ -7,6 +7,7 @@ use std::path::Path;
 use crate::error::{io_message, SceneError};
 use crate::format::ObjDef;
 use crate::math::{normalize, V3};
+use crate::normals::crease_split;
 use crate::shapes::{smooth_normals, WorldMesh};
 
 /// Load the OBJ of a mesh. `field` is the mesh's `obj` field path; returns the mesh in object
@@ -61,6 +62,16 @@ pub(crate) fn load(
         let nv = m.positions.len() / 3;
         let has_normals = m.normals.len() == m.positions.len();
         any_normals |= has_normals;
+        if !has_normals && !m.normals.is_empty() {
+            // tobj then lists the normals of some vertices only, so none can be matched up.
+            warnings.push(format!(
+                "`{}`: model `{}` has normals on only some faces ({} of {nv} vertices); \
+                 recomputed smooth normals for all of its vertices",
+                def.path,
+                model.name,
+                m.normals.len() / 3
+            ));
+        }
         for k in 0..nv {
             let p = [
                 m.positions[3 * k] as f64,
@@ -107,32 +118,37 @@ pub(crate) fn load(
         return Err(bad("too many vertices".to_string()));
     }
 
-    let computed = smooth_normals(&mesh.positions, &mesh.triangles);
-    let normals: Vec<Option<V3>> = if def.smooth_normals || !any_normals {
-        computed
-    } else {
-        if missing > 0 {
-            warnings.push(format!(
-                "{missing} vertices of the OBJ file have no normal; computed smooth normals \
-                 for them"
-            ));
+    let normals = match def.crease_angle_deg {
+        Some(deg) => {
+            let ok = deg.is_finite() && (0.0..=180.0).contains(&deg);
+            if !ok {
+                return Err(SceneError::field_err(
+                    file,
+                    format!("{field}.crease_angle_deg"),
+                    format!("must be 0..=180 degrees, got {deg}"),
+                ));
+            }
+            let split = crease_split(&mesh.positions, &mesh.triangles, deg);
+            mesh.positions = split.positions;
+            mesh.triangles = split.triangles;
+            split.normals
         }
-        if zero > 0 {
-            warnings.push(format!(
-                "{zero} zero-length normals in the OBJ file replaced by computed ones"
-            ));
-        }
-        file_normals
-            .iter()
-            .zip(&computed)
-            .map(|(f, c)| f.or(*c))
-            .collect()
+        None => file_or_smooth(
+            def,
+            &mesh,
+            &file_normals,
+            any_normals,
+            missing,
+            zero,
+            &mut warnings,
+        ),
     };
     // A vertex with no usable normal is only in degenerate triangles: drop those.
     let before = mesh.triangles.len();
     mesh.triangles
         .retain(|t| t.iter().all(|&i| normals[i as usize].is_some()));
     let dropped = before - mesh.triangles.len();
+    mesh.degenerate = dropped;
     if dropped > 0 {
         warnings.push(format!(
             "dropped {dropped} degenerate triangles (no normal can be computed)"
@@ -143,4 +159,40 @@ pub(crate) fn load(
         .map(|n| n.unwrap_or([0.0, 0.0, 1.0]))
         .collect();
     Ok((mesh, warnings))
+}
+
+/// The file's normals where it has them, computed smooth normals elsewhere (or everywhere
+/// with `smooth_normals`), with warnings naming the file.
+fn file_or_smooth(
+    def: &ObjDef,
+    mesh: &WorldMesh,
+    file_normals: &[Option<V3>],
+    any_normals: bool,
+    missing: usize,
+    zero: usize,
+    warnings: &mut Vec<String>,
+) -> Vec<Option<V3>> {
+    let computed = smooth_normals(&mesh.positions, &mesh.triangles);
+    if def.smooth_normals || !any_normals {
+        computed
+    } else {
+        if missing > 0 {
+            warnings.push(format!(
+                "`{}`: {missing} vertices have no normal in the file; computed smooth normals \
+                 for them",
+                def.path
+            ));
+        }
+        if zero > 0 {
+            warnings.push(format!(
+                "`{}`: {zero} zero-length normals in the file replaced by computed ones",
+                def.path
+            ));
+        }
+        file_normals
+            .iter()
+            .zip(&computed)
+            .map(|(f, c)| f.or(*c))
+            .collect()
+    }
 }

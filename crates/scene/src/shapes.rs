@@ -15,6 +15,8 @@ pub(crate) struct WorldMesh {
     pub positions: Vec<V3>,
     pub normals: Vec<V3>,
     pub triangles: Vec<[u32; 3]>,
+    /// Degenerate input triangles already dropped (no normal could be computed).
+    pub degenerate: usize,
 }
 
 impl WorldMesh {
@@ -153,6 +155,7 @@ pub(crate) fn icosphere(radius: f64, subdivisions: u32) -> WorldMesh {
         positions: dirs.iter().map(|&n| scale(n, radius)).collect(),
         normals: dirs,
         triangles: tris,
+        degenerate: 0,
     };
     m.orient();
     m

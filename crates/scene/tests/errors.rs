@@ -328,8 +328,9 @@ fn format_errors_have_readable_expectations() {
   "camera": { "fisheye": {} }, "meshes": [] }"#,
     );
     assert!(
-        e.to_string()
-            .contains("unknown variant `fisheye`, expected `orthographic` or `perspective`"),
+        e.to_string().contains(
+            "unknown variant `fisheye`, expected one of `orthographic`, `perspective`, `fit`"
+        ),
         "{e}"
     );
     let e = err("\n  [1, 2]");

@@ -185,16 +185,16 @@ fn culling_drops_back_faces() {
 }
 
 #[test]
-fn near_and_far_planes_drop_triangles_without_clipping() {
+fn near_and_far_planes_drop_triangles_wholly_outside() {
     let s = ok(&camera_scene(
         PERSPECTIVE,
         r#"{ "plane": {}, "transform": { "translate": [0, 0, 4.5] } }"#,
     ));
     assert_eq!(s.triangle_count(), 0);
     assert!(
-        s.warnings.iter().any(
-            |w| w.contains("dropped 2 of 2 triangles with a vertex nearer than the near plane")
-        ),
+        s.warnings
+            .iter()
+            .any(|w| w.contains("dropped 2 of 2 triangles wholly nearer than the near plane")),
         "{:?}",
         s.warnings
     );
