@@ -1,15 +1,27 @@
 //! `shadelsi reference`: render a scene with the float reference renderer (exact Phong, or one
 //! of the chip's methods evaluated in f64) and write it as a PNG.
 
+use crate::cmd_scenes::load_counted;
 use crate::common::{write_atomic, write_png_gray, write_png_rgb, Common};
 use anyhow::{anyhow, Result};
 use shadelsi_reference::{render, RefMethod};
+use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// --method also accepts `phong` (exact Phong shading) here.
-    #[command(flatten)]
-    pub common: Common,
+    /// A scene file (JSON) or the name of a built-in scene (`shadelsi scenes` lists them).
+    #[arg(long, default_value = shadelsi_scene::DEFAULT_SCENE)]
+    pub scene: String,
+    /// Shading method: phong (exact Phong shading), gouraud, bishop, kai-quad, kai-cubic,
+    /// kai-smooth (a chip method evaluated in f64).
+    #[arg(long, default_value = "phong")]
+    pub method: String,
+    /// Hardware specification file (default: the built-in hw-spec/shadelsi.json).
+    #[arg(long)]
+    pub spec: Option<PathBuf>,
+    /// Output file.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Write RGB through each material's colour ramp (grey where a material has none).
     #[arg(long)]
     pub rgb: bool,
@@ -29,11 +41,18 @@ pub fn parse_ref_method(s: &str) -> Result<RefMethod> {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let method = parse_ref_method(&a.common.method)?;
-    let spec = a.common.spec()?;
-    let scene = a.common.scene()?;
-    let out = a.common.out_or(format!("{}-ref.png", a.common.stem()));
-    let img = render(&scene, method, spec.depth.zbuf_bits);
+    let common = Common {
+        scene: a.scene,
+        method: a.method,
+        spec: a.spec,
+        out: a.out,
+    };
+    let method = parse_ref_method(&common.method)?;
+    let spec = common.spec()?;
+    let loaded = load_counted(&common)?;
+    let scene = &loaded.scene;
+    let out = common.out_or(format!("{}-ref.png", common.stem()));
+    let img = render(scene, method, spec.depth.zbuf_bits);
     let (w, h) = (img.width, img.height);
     if a.rgb {
         let rgb = img.rgb();
@@ -46,6 +65,7 @@ pub fn run(a: Args) -> Result<()> {
         let v = serde_json::json!({
             "scene": scene.name, "method": method.name(), "width": w, "height": h,
             "covered": covered, "rgb": a.rgb, "image": out.display().to_string(),
+            "scene_triangles": loaded.counts,
         });
         println!("{v}");
     } else {
@@ -53,6 +73,7 @@ pub fn run(a: Args) -> Result<()> {
             "scene {} ({w}x{h}), reference {} in f64, {covered} pixels covered",
             scene.name, method
         );
+        println!("  triangles {}", loaded.counts);
         println!("wrote {}", out.display());
     }
     Ok(())
