@@ -7,17 +7,15 @@ use std::sync::OnceLock;
 
 use crate::camera::{Camera, Projection};
 use crate::error::SceneError;
-use crate::fit::{bounds_of, fit, Bounds};
+use crate::fit::{bounds_of, fit, scene_bounds, Bounds};
 use crate::format::{
     CameraDef, CylinderDef, FitDef, IcosphereDef, MeshDef, ObjDef, PlaneDef, ScaleDef, SceneFile,
     ScreenTrianglesDef, TorusDef, TransformDef, UvSphereDef,
 };
 use crate::math::{normalize, V3};
-use crate::project::{project, Dropped, Job};
+use crate::project::{project_all, Pending};
 use crate::shapes::{self, WorldMesh};
-use crate::{
-    halfway, Loaded, Material, MeshBounds, SceneBounds, ScreenMesh, ScreenScene, TriangleCounts,
-};
+use crate::{halfway, Loaded, Material, ScreenMesh, ScreenScene, TriangleCounts};
 
 /// Width of the chip's screen coordinates, from the built-in hw-spec (`frame.coord_bits`).
 pub fn coord_bits() -> u32 {
@@ -350,55 +348,7 @@ pub(crate) fn build(
             continue;
         }
 
-        let mut wm = match what {
-            Kind::Screen(_) => continue,
-            Kind::UvSphere(d) => {
-                let f = |s: &str| format!("{base}.uv_sphere.{s}");
-                let r = cx.positive(&f("radius"), d.radius)?;
-                let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
-                let n = cx.count(&f("rings"), d.rings, 2, 4096)?;
-                limit(&cx, &base, shapes::uv_sphere_triangles(s, n))?;
-                shapes::uv_sphere(r, s, n)
-            }
-            Kind::Icosphere(d) => {
-                let f = |s: &str| format!("{base}.icosphere.{s}");
-                let r = cx.positive(&f("radius"), d.radius)?;
-                let n = cx.count(&f("subdivisions"), d.subdivisions, 0, 8)?;
-                limit(&cx, &base, shapes::icosphere_triangles(n))?;
-                shapes::icosphere(r, n)
-            }
-            Kind::Torus(d) => {
-                let f = |s: &str| format!("{base}.torus.{s}");
-                let big = cx.positive(&f("major_radius"), d.major_radius)?;
-                let small = cx.positive(&f("minor_radius"), d.minor_radius)?;
-                let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
-                let t = cx.count(&f("sides"), d.sides, 3, 4096)?;
-                limit(&cx, &base, shapes::torus_triangles(s, t))?;
-                shapes::torus(big, small, s, t)
-            }
-            Kind::Cylinder(d) => {
-                let f = |s: &str| format!("{base}.cylinder.{s}");
-                let r = cx.positive(&f("radius"), d.radius)?;
-                let h = cx.positive(&f("height"), d.height)?;
-                let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
-                limit(&cx, &base, shapes::cylinder_triangles(s, d.caps))?;
-                shapes::cylinder(r, h, s, d.caps)
-            }
-            Kind::Plane(d) => {
-                let f = |s: &str| format!("{base}.plane.{s}");
-                let w = cx.positive(&format!("{}[0]", f("size")), d.size[0])?;
-                let h = cx.positive(&format!("{}[1]", f("size")), d.size[1])?;
-                let nx = cx.count(&format!("{}[0]", f("divisions")), d.divisions[0], 1, 4096)?;
-                let ny = cx.count(&format!("{}[1]", f("divisions")), d.divisions[1], 1, 4096)?;
-                limit(&cx, &base, shapes::plane_triangles(nx, ny))?;
-                shapes::plane([w, h], [nx, ny])
-            }
-            Kind::Obj(d) => {
-                let (m, w) = crate::obj::load(file, &format!("{base}.obj"), base_dir, d)?;
-                warnings.extend(w.into_iter().map(|w| format!("{label}: {w}")));
-                m
-            }
-        };
+        let mut wm = world_mesh(&cx, &base, &label, what, base_dir, &mut warnings)?;
         if let Some(t) = &def.transform {
             transform(&cx, &format!("{base}.transform"), &mut wm, t)?;
         }
@@ -421,13 +371,7 @@ pub(crate) fn build(
         });
     }
 
-    let world_meshes = || {
-        pending.iter().filter_map(|p| match p {
-            Pending::World { mesh, .. } => Some(mesh),
-            Pending::Screen(_) => None,
-        })
-    };
-    let all = bounds_of(world_meshes());
+    let all = bounds_of(pending.iter().filter_map(Pending::world));
     let camera = if world {
         Some(cx.camera(&sf.camera, all.as_ref(), width, height)?)
     } else {
@@ -437,67 +381,16 @@ pub(crate) fn build(
         Some(CameraDef::Fit(f)) => f.clone(),
         _ => FitDef::default(),
     };
-    let bounds = SceneBounds {
-        meshes: pending
-            .iter()
-            .filter_map(|p| match p {
-                Pending::World { mesh, label, .. } => Some(MeshBounds {
-                    mesh: label.clone(),
-                    triangles: mesh.triangles.len(),
-                    bounds: bounds_of(std::iter::once(mesh)),
-                }),
-                Pending::Screen(_) => None,
-            })
-            .collect(),
-        all,
-        fit: all.and_then(|b| fit(&fit_def, &b, width, height).ok()),
-    };
-
-    let mut meshes = Vec::new();
-    for p in pending {
-        let (wm, base, label, material, two_sided) = match p {
-            Pending::Screen(m) => {
-                meshes.push(m);
-                continue;
-            }
-            Pending::World {
-                mesh,
-                base,
-                label,
-                material,
-                two_sided,
-            } => (mesh, base, label, material, two_sided),
-        };
-        let camera = camera
-            .as_ref()
-            .ok_or_else(|| cx.err(&base, "internal: no camera"))?;
-        let job = Job {
-            mesh: &wm,
-            camera,
-            material,
-            two_sided,
-            width,
-            height,
-        };
-        let before = counts;
-        let (mesh, dropped) = project(&job, &mut counts);
-        if mesh.positions.iter().flatten().any(|c| !c.is_finite()) {
-            return Err(cx.err(
-                &base,
-                "the transformed coordinates are too large (not finite in screen space)",
-            ));
-        }
-        mesh_messages(
-            &label,
-            &job,
-            &before,
-            &counts,
-            &dropped,
-            &mut warnings,
-            &mut notes,
-        );
-        meshes.push(mesh);
-    }
+    let bounds = scene_bounds(&pending, all, &fit_def, width, height);
+    let meshes = project_all(
+        file,
+        pending,
+        camera.as_ref(),
+        (width, height),
+        &mut counts,
+        &mut warnings,
+        &mut notes,
+    )?;
 
     let light = match &camera {
         Some(c) => normalize(c.direction_to_screen(light)).unwrap_or(light),
@@ -521,65 +414,65 @@ pub(crate) fn build(
     })
 }
 
-/// A mesh read but not yet projected.
-enum Pending {
-    Screen(ScreenMesh),
-    World {
-        mesh: WorldMesh,
-        base: String,
-        label: String,
-        material: usize,
-        two_sided: bool,
-    },
-}
-
-/// The warnings and notes of one projected mesh, from its counts.
-fn mesh_messages(
+/// The mesh of a procedural or OBJ kind, in object space, its fields checked.
+fn world_mesh(
+    cx: &Ctx,
+    base: &str,
     label: &str,
-    job: &Job,
-    before: &TriangleCounts,
-    after: &TriangleCounts,
-    dropped: &Dropped,
+    what: Kind,
+    base_dir: &Path,
     warnings: &mut Vec<String>,
-    notes: &mut Vec<String>,
-) {
-    let total = job.mesh.triangles.len();
-    let camera = job.camera;
-    let culled = after.back_faces - before.back_faces;
-    if culled > 0 {
-        notes.push(format!(
-            "{label}: culled {culled} of {total} triangles as back faces"
-        ));
-    }
-    let clipped = after.clipped - before.clipped;
-    if clipped > 0 {
-        notes.push(format!(
-            "{label}: clipped {clipped} of {total} triangles at the near or far plane"
-        ));
-    }
-    if dropped.near > 0 {
-        warnings.push(format!(
-            "{label}: dropped {} of {total} triangles wholly nearer than the near plane ({})",
-            dropped.near, camera.near
-        ));
-    }
-    if dropped.far > 0 {
-        warnings.push(format!(
-            "{label}: dropped {} of {total} triangles wholly beyond the far plane ({})",
-            dropped.far, camera.far
-        ));
-    }
-    let (width, height) = (job.width, job.height);
-    if dropped.outside_frame > 0 {
-        warnings.push(format!(
-            "{label}: {} triangles reach outside the {width}x{height} frame (the \
-             rasteriser clips them)",
-            dropped.outside_frame
-        ));
-    }
-    if after.drawn == before.drawn && total > 0 {
-        warnings.push(format!("{label}: no triangle is visible"));
-    }
+) -> Result<WorldMesh, SceneError> {
+    let file = cx.file;
+    Ok(match what {
+        Kind::Screen(_) => return Err(cx.err(base, "internal: a screen mesh has no world mesh")),
+        Kind::UvSphere(d) => {
+            let f = |s: &str| format!("{base}.uv_sphere.{s}");
+            let r = cx.positive(&f("radius"), d.radius)?;
+            let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
+            let n = cx.count(&f("rings"), d.rings, 2, 4096)?;
+            limit(cx, base, shapes::uv_sphere_triangles(s, n))?;
+            shapes::uv_sphere(r, s, n)
+        }
+        Kind::Icosphere(d) => {
+            let f = |s: &str| format!("{base}.icosphere.{s}");
+            let r = cx.positive(&f("radius"), d.radius)?;
+            let n = cx.count(&f("subdivisions"), d.subdivisions, 0, 8)?;
+            limit(cx, base, shapes::icosphere_triangles(n))?;
+            shapes::icosphere(r, n)
+        }
+        Kind::Torus(d) => {
+            let f = |s: &str| format!("{base}.torus.{s}");
+            let big = cx.positive(&f("major_radius"), d.major_radius)?;
+            let small = cx.positive(&f("minor_radius"), d.minor_radius)?;
+            let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
+            let t = cx.count(&f("sides"), d.sides, 3, 4096)?;
+            limit(cx, base, shapes::torus_triangles(s, t))?;
+            shapes::torus(big, small, s, t)
+        }
+        Kind::Cylinder(d) => {
+            let f = |s: &str| format!("{base}.cylinder.{s}");
+            let r = cx.positive(&f("radius"), d.radius)?;
+            let h = cx.positive(&f("height"), d.height)?;
+            let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
+            limit(cx, base, shapes::cylinder_triangles(s, d.caps))?;
+            shapes::cylinder(r, h, s, d.caps)
+        }
+        Kind::Plane(d) => {
+            let f = |s: &str| format!("{base}.plane.{s}");
+            let w = cx.positive(&format!("{}[0]", f("size")), d.size[0])?;
+            let h = cx.positive(&format!("{}[1]", f("size")), d.size[1])?;
+            let nx = cx.count(&format!("{}[0]", f("divisions")), d.divisions[0], 1, 4096)?;
+            let ny = cx.count(&format!("{}[1]", f("divisions")), d.divisions[1], 1, 4096)?;
+            limit(cx, base, shapes::plane_triangles(nx, ny))?;
+            shapes::plane([w, h], [nx, ny])
+        }
+        Kind::Obj(d) => {
+            let (m, w) = crate::obj::load(file, &format!("{base}.obj"), base_dir, d)?;
+            warnings.extend(w.into_iter().map(|w| format!("{label}: {w}")));
+            m
+        }
+    })
 }
 
 fn limit(cx: &Ctx, base: &str, n: u64) -> Result<(), SceneError> {

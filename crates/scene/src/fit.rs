@@ -6,7 +6,9 @@ use serde::Serialize;
 
 use crate::format::FitDef;
 use crate::math::{length, normalize, scale, sub, V3};
+use crate::project::Pending;
 use crate::shapes::WorldMesh;
+use crate::{MeshBounds, SceneBounds};
 
 /// An axis-aligned box and the sphere around its centre that holds every vertex.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -98,4 +100,30 @@ pub(crate) fn fit(
         near: d - r,
         far: d + r,
     })
+}
+
+/// The bounds of each camera mesh and of all (`all`), and the camera `def` makes of them.
+pub(crate) fn scene_bounds(
+    pending: &[Pending],
+    all: Option<Bounds>,
+    def: &FitDef,
+    width: u32,
+    height: u32,
+) -> SceneBounds {
+    let meshes = pending
+        .iter()
+        .filter_map(|p| match p {
+            Pending::World { mesh, label, .. } => Some(MeshBounds {
+                mesh: label.clone(),
+                triangles: mesh.triangles.len(),
+                bounds: bounds_of(std::iter::once(mesh)),
+            }),
+            Pending::Screen(_) => None,
+        })
+        .collect();
+    SceneBounds {
+        meshes,
+        all,
+        fit: all.and_then(|b| fit(def, &b, width, height).ok()),
+    }
 }

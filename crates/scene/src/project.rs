@@ -6,6 +6,7 @@ use std::collections::HashMap;
 use crate::build::{inside_frame, screen_area2};
 use crate::camera::Camera;
 use crate::clip::{clip, cut_point, ClipVertex};
+use crate::error::SceneError;
 use crate::math::{normalize, scale, V3};
 use crate::shapes::WorldMesh;
 use crate::{ScreenMesh, TriangleCounts};
@@ -189,4 +190,126 @@ pub(crate) struct Dropped {
     pub near: usize,
     pub far: usize,
     pub outside_frame: usize,
+}
+
+/// A mesh read but not yet projected.
+pub(crate) enum Pending {
+    Screen(ScreenMesh),
+    World {
+        mesh: WorldMesh,
+        base: String,
+        label: String,
+        material: usize,
+        two_sided: bool,
+    },
+}
+
+/// The warnings and notes of one projected mesh, from its counts.
+fn mesh_messages(
+    label: &str,
+    job: &Job,
+    before: &TriangleCounts,
+    after: &TriangleCounts,
+    dropped: &Dropped,
+    warnings: &mut Vec<String>,
+    notes: &mut Vec<String>,
+) {
+    let total = job.mesh.triangles.len();
+    let camera = job.camera;
+    let culled = after.back_faces - before.back_faces;
+    if culled > 0 {
+        notes.push(format!(
+            "{label}: culled {culled} of {total} triangles as back faces"
+        ));
+    }
+    let clipped = after.clipped - before.clipped;
+    if clipped > 0 {
+        notes.push(format!(
+            "{label}: clipped {clipped} of {total} triangles at the near or far plane"
+        ));
+    }
+    if dropped.near > 0 {
+        warnings.push(format!(
+            "{label}: dropped {} of {total} triangles wholly nearer than the near plane ({})",
+            dropped.near, camera.near
+        ));
+    }
+    if dropped.far > 0 {
+        warnings.push(format!(
+            "{label}: dropped {} of {total} triangles wholly beyond the far plane ({})",
+            dropped.far, camera.far
+        ));
+    }
+    let (width, height) = (job.width, job.height);
+    if dropped.outside_frame > 0 {
+        warnings.push(format!(
+            "{label}: {} triangles reach outside the {width}x{height} frame (the \
+             rasteriser clips them)",
+            dropped.outside_frame
+        ));
+    }
+    if after.drawn == before.drawn && total > 0 {
+        warnings.push(format!("{label}: no triangle is visible"));
+    }
+}
+
+impl Pending {
+    /// The world mesh of a camera mesh.
+    pub fn world(&self) -> Option<&WorldMesh> {
+        match self {
+            Pending::World { mesh, .. } => Some(mesh),
+            Pending::Screen(_) => None,
+        }
+    }
+}
+
+/// Project every camera mesh (screen meshes pass through), in the file's order, adding to the
+/// counts and the messages. `file` names the scene in errors.
+pub(crate) fn project_all(
+    file: &str,
+    pending: Vec<Pending>,
+    camera: Option<&Camera>,
+    (width, height): (u32, u32),
+    counts: &mut TriangleCounts,
+    warnings: &mut Vec<String>,
+    notes: &mut Vec<String>,
+) -> Result<Vec<ScreenMesh>, SceneError> {
+    let mut meshes = Vec::new();
+    for p in pending {
+        let (wm, base, label, material, two_sided) = match p {
+            Pending::Screen(m) => {
+                meshes.push(m);
+                continue;
+            }
+            Pending::World {
+                mesh,
+                base,
+                label,
+                material,
+                two_sided,
+            } => (mesh, base, label, material, two_sided),
+        };
+        let camera =
+            camera.ok_or_else(|| SceneError::field_err(file, &base, "internal: no camera"))?;
+        let job = Job {
+            mesh: &wm,
+            camera,
+            material,
+            two_sided,
+            width,
+            height,
+        };
+        let before = *counts;
+        let (mesh, dropped) = project(&job, counts);
+        if mesh.positions.iter().flatten().any(|c| !c.is_finite()) {
+            return Err(SceneError::field_err(
+                file,
+                &base,
+                "the transformed coordinates are too large (not finite in screen space)",
+            ));
+        }
+        mesh_messages(&label, &job, &before, counts, &dropped, warnings, notes);
+        meshes.push(mesh);
+    }
+    Ok(meshes)
 }
