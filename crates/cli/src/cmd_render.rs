@@ -6,7 +6,7 @@ use crate::common::{fmt_ns, write_atomic, write_png_gray, write_png_rgb, Common}
 use crate::sim::{do_setup, simulate, simulate_plain};
 use anyhow::{anyhow, bail, Result};
 use shadelsi_hw::{pixels_per_clock, Chip, Probe, RunResult};
-use shadelsi_reference::{colourise, draw_order, NO_MATERIAL};
+use shadelsi_reference::{colourise, NO_MATERIAL};
 use shadelsi_scene::ScreenScene;
 use shadelsi_setup::{Setup, SetupOptions};
 use shadelsi_spec::Spec;
@@ -26,8 +26,9 @@ pub struct Args {
 }
 
 /// Records the material of each pixel's last passing write, as a material plane beside the
-/// frame buffer would. The writer's writes come one per pixel in the setup's draw order, so
-/// the count of writes so far says which triangle, and so which material, is being drawn.
+/// frame buffer would. The writer's writes come one per pixel of the spans the setup sent, in
+/// its order, so the count of writes so far says which triangle, and so which material, is
+/// being drawn.
 struct MaterialPlane {
     /// Indices of wr.valid, wr.pass, wr.x, wr.y in the snapshot.
     sig: [usize; 4],
@@ -40,7 +41,8 @@ struct MaterialPlane {
 }
 
 impl MaterialPlane {
-    fn new(chip: &Chip, scene: &ScreenScene) -> Result<MaterialPlane> {
+    /// `s` is a setup with its triangle records (not `skip_triangles`): the triangles it sent.
+    fn new(chip: &Chip, scene: &ScreenScene, s: &Setup) -> Result<MaterialPlane> {
         let find = |n: &str| {
             chip.signals()
                 .iter()
@@ -53,18 +55,21 @@ impl MaterialPlane {
             find("wr.x")?,
             find("wr.y")?,
         ];
+        if s.triangles.len() != s.stats.triangles {
+            bail!("internal: the setup kept no triangle records");
+        }
         let mut ends: Vec<(u64, u16)> = Vec::new();
         let mut total = 0u64;
-        for (mi, t) in draw_order(scene) {
-            let mesh = &scene.meshes[mi];
-            let v = mesh.triangles[t].map(|i| {
+        for t in &s.triangles {
+            let mesh = &scene.meshes[t.mesh];
+            let v = mesh.triangles[t.triangle].map(|i| {
                 let p = mesh.positions[i as usize];
                 [p[0], p[1]]
             });
             if let Ok(cov) = shadelsi_raster::Coverage::new(v) {
                 cov.for_each_span(scene.width, scene.height, |s| total += u64::from(s.len()));
             }
-            let m = mesh.material.min(NO_MATERIAL as usize - 1) as u16;
+            let m = t.material.min(NO_MATERIAL as usize - 1) as u16;
             match ends.last_mut() {
                 Some(last) if last.1 == m => last.0 = total,
                 _ => ends.push((total, m)),
@@ -101,7 +106,7 @@ impl Probe for MaterialPlane {
 
 /// Run the chip with the material plane beside it; its RGB image through the ramps.
 fn simulate_rgb(spec: &Spec, scene: &ScreenScene, s: &Setup) -> Result<(Chip, RunResult, Vec<u8>)> {
-    let mut plane = MaterialPlane::new(&Chip::new(spec, 1, 1), scene)?;
+    let mut plane = MaterialPlane::new(&Chip::new(spec, 1, 1), scene, s)?;
     let (chip, r) = simulate(spec, scene, s, &mut plane, None);
     let expected = plane.ends.last().map_or(0, |e| e.0);
     if plane.writes != expected {
@@ -127,7 +132,8 @@ pub fn run(a: Args) -> Result<()> {
         scene,
         method,
         SetupOptions {
-            skip_triangles: true,
+            // --rgb needs the records: which triangles were sent, in which order.
+            skip_triangles: !a.rgb,
             ..Default::default()
         },
     )?;
