@@ -7,13 +7,15 @@ use std::sync::OnceLock;
 
 use crate::camera::{Camera, Projection};
 use crate::error::SceneError;
+use crate::fit::{bounds_of, fit, scene_bounds, Bounds};
 use crate::format::{
-    CameraDef, CylinderDef, IcosphereDef, MeshDef, ObjDef, PlaneDef, ScaleDef, SceneFile,
+    CameraDef, CylinderDef, FitDef, IcosphereDef, MeshDef, ObjDef, PlaneDef, ScaleDef, SceneFile,
     ScreenTrianglesDef, TorusDef, TransformDef, UvSphereDef,
 };
 use crate::math::{normalize, V3};
+use crate::project::{project_all, Pending};
 use crate::shapes::{self, WorldMesh};
-use crate::{halfway, Material, ScreenMesh, ScreenScene};
+use crate::{halfway, Loaded, Material, ScreenMesh, ScreenScene, TriangleCounts};
 
 /// Width of the chip's screen coordinates, from the built-in hw-spec (`frame.coord_bits`).
 pub fn coord_bits() -> u32 {
@@ -116,12 +118,29 @@ impl Ctx<'_> {
     fn camera(
         &self,
         def: &Option<CameraDef>,
+        bounds: Option<&Bounds>,
         width: u32,
         height: u32,
     ) -> Result<Camera, SceneError> {
-        let def = def
+        let mut def = def
             .clone()
             .unwrap_or_else(|| CameraDef::Perspective(Default::default()));
+        let fitted = matches!(def, CameraDef::Fit(_));
+        if let CameraDef::Fit(fd) = &def {
+            let f = |s: &str| format!("camera.fit{}{s}", if s.is_empty() { "" } else { "." });
+            self.vector(&f("direction"), fd.direction)?;
+            self.vector(&f("up"), fd.up)?;
+            let b = bounds.ok_or_else(|| self.err(f(""), "there are no meshes to frame"))?;
+            let c = fit(fd, b, width, height).map_err(|(field, m)| self.err(f(field), m))?;
+            def = CameraDef::Perspective(crate::format::PerspectiveDef {
+                eye: c.eye,
+                target: c.target,
+                up: c.up,
+                fov_y_deg: c.fov_y_deg,
+                near: c.near,
+                far: c.far,
+            });
+        }
         let (base, eye, target, up, near, far) = match &def {
             CameraDef::Perspective(p) => {
                 ("camera.perspective", p.eye, p.target, p.up, p.near, p.far)
@@ -129,7 +148,9 @@ impl Ctx<'_> {
             CameraDef::Orthographic(o) => {
                 ("camera.orthographic", o.eye, o.target, o.up, o.near, o.far)
             }
+            CameraDef::Fit(_) => return Err(self.err("camera.fit", "internal: not resolved")),
         };
+        let base = if fitted { "camera.fit" } else { base };
         let f = |s: &str| format!("{base}.{s}");
         self.vector(&f("eye"), eye)?;
         self.vector(&f("target"), target)?;
@@ -157,6 +178,7 @@ impl Ctx<'_> {
                     scale: height as f64 / h,
                 }
             }
+            CameraDef::Fit(_) => return Err(self.err(base, "internal: not resolved")),
         };
         if far <= near {
             return Err(self.err(
@@ -225,7 +247,7 @@ pub(crate) fn build(
     file: &str,
     base_dir: &Path,
     default_name: &str,
-) -> Result<ScreenScene, SceneError> {
+) -> Result<Loaded, SceneError> {
     let cx = Ctx { file };
     let max = max_frame_side();
     for (field, v) in [("width", sf.width), ("height", sf.height)] {
@@ -262,13 +284,10 @@ pub(crate) fn build(
 
     // Light and normals are in world space when a camera is involved.
     let world = sf.camera.is_some() || sf.meshes.iter().any(|m| m.screen_triangles.is_none());
-    let camera = if world {
-        Some(cx.camera(&sf.camera, width, height)?)
-    } else {
-        None
-    };
 
-    let mut meshes = Vec::new();
+    // Every mesh first (a fit camera needs their bounds), then the camera, then projection.
+    let mut pending: Vec<Pending> = Vec::new();
+    let mut counts = TriangleCounts::default();
     let mut warnings = Vec::new();
     let mut notes = Vec::new();
     if sf.meshes.is_empty() {
@@ -323,59 +342,13 @@ pub(crate) fn build(
                 &label,
                 &mut warnings,
             )?;
-            meshes.push(mesh);
+            counts.read += mesh.triangles.len();
+            counts.drawn += mesh.triangles.len();
+            pending.push(Pending::Screen(mesh));
             continue;
         }
 
-        let mut wm = match what {
-            Kind::Screen(_) => continue,
-            Kind::UvSphere(d) => {
-                let f = |s: &str| format!("{base}.uv_sphere.{s}");
-                let r = cx.positive(&f("radius"), d.radius)?;
-                let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
-                let n = cx.count(&f("rings"), d.rings, 2, 4096)?;
-                limit(&cx, &base, shapes::uv_sphere_triangles(s, n))?;
-                shapes::uv_sphere(r, s, n)
-            }
-            Kind::Icosphere(d) => {
-                let f = |s: &str| format!("{base}.icosphere.{s}");
-                let r = cx.positive(&f("radius"), d.radius)?;
-                let n = cx.count(&f("subdivisions"), d.subdivisions, 0, 8)?;
-                limit(&cx, &base, shapes::icosphere_triangles(n))?;
-                shapes::icosphere(r, n)
-            }
-            Kind::Torus(d) => {
-                let f = |s: &str| format!("{base}.torus.{s}");
-                let big = cx.positive(&f("major_radius"), d.major_radius)?;
-                let small = cx.positive(&f("minor_radius"), d.minor_radius)?;
-                let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
-                let t = cx.count(&f("sides"), d.sides, 3, 4096)?;
-                limit(&cx, &base, shapes::torus_triangles(s, t))?;
-                shapes::torus(big, small, s, t)
-            }
-            Kind::Cylinder(d) => {
-                let f = |s: &str| format!("{base}.cylinder.{s}");
-                let r = cx.positive(&f("radius"), d.radius)?;
-                let h = cx.positive(&f("height"), d.height)?;
-                let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
-                limit(&cx, &base, shapes::cylinder_triangles(s, d.caps))?;
-                shapes::cylinder(r, h, s, d.caps)
-            }
-            Kind::Plane(d) => {
-                let f = |s: &str| format!("{base}.plane.{s}");
-                let w = cx.positive(&format!("{}[0]", f("size")), d.size[0])?;
-                let h = cx.positive(&format!("{}[1]", f("size")), d.size[1])?;
-                let nx = cx.count(&format!("{}[0]", f("divisions")), d.divisions[0], 1, 4096)?;
-                let ny = cx.count(&format!("{}[1]", f("divisions")), d.divisions[1], 1, 4096)?;
-                limit(&cx, &base, shapes::plane_triangles(nx, ny))?;
-                shapes::plane([w, h], [nx, ny])
-            }
-            Kind::Obj(d) => {
-                let (m, w) = crate::obj::load(file, &format!("{base}.obj"), base_dir, d)?;
-                warnings.extend(w.into_iter().map(|w| format!("{label}: {w}")));
-                m
-            }
-        };
+        let mut wm = world_mesh(&cx, &base, &label, what, base_dir, &mut warnings)?;
         if let Some(t) = &def.transform {
             transform(&cx, &format!("{base}.transform"), &mut wm, t)?;
         }
@@ -389,29 +362,41 @@ pub(crate) fn build(
                 "the coordinates are too large (not finite after the transform)",
             ));
         }
-        let camera = camera
-            .as_ref()
-            .ok_or_else(|| cx.err(&base, "internal: no camera"))?;
-        let mesh = project(
-            &cx,
-            &base,
-            &label,
-            &wm,
-            camera,
+        pending.push(Pending::World {
+            mesh: wm,
+            base,
+            label,
             material,
-            width,
-            height,
-            &mut warnings,
-            &mut notes,
-        )?;
-        meshes.push(mesh);
+            two_sided: def.two_sided,
+        });
     }
+
+    let all = bounds_of(pending.iter().filter_map(Pending::world));
+    let camera = if world {
+        Some(cx.camera(&sf.camera, all.as_ref(), width, height)?)
+    } else {
+        None
+    };
+    let fit_def = match &sf.camera {
+        Some(CameraDef::Fit(f)) => f.clone(),
+        _ => FitDef::default(),
+    };
+    let bounds = scene_bounds(&pending, all, &fit_def, width, height);
+    let meshes = project_all(
+        file,
+        pending,
+        camera.as_ref(),
+        (width, height),
+        &mut counts,
+        &mut warnings,
+        &mut notes,
+    )?;
 
     let light = match &camera {
         Some(c) => normalize(c.direction_to_screen(light)).unwrap_or(light),
         None => light,
     };
-    Ok(ScreenScene {
+    let scene = ScreenScene {
         name: sf.name.unwrap_or_else(|| default_name.to_string()),
         width,
         height,
@@ -421,6 +406,72 @@ pub(crate) fn build(
         meshes,
         warnings,
         notes,
+    };
+    Ok(Loaded {
+        scene,
+        counts,
+        bounds,
+    })
+}
+
+/// The mesh of a procedural or OBJ kind, in object space, its fields checked.
+fn world_mesh(
+    cx: &Ctx,
+    base: &str,
+    label: &str,
+    what: Kind,
+    base_dir: &Path,
+    warnings: &mut Vec<String>,
+) -> Result<WorldMesh, SceneError> {
+    let file = cx.file;
+    Ok(match what {
+        Kind::Screen(_) => return Err(cx.err(base, "internal: a screen mesh has no world mesh")),
+        Kind::UvSphere(d) => {
+            let f = |s: &str| format!("{base}.uv_sphere.{s}");
+            let r = cx.positive(&f("radius"), d.radius)?;
+            let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
+            let n = cx.count(&f("rings"), d.rings, 2, 4096)?;
+            limit(cx, base, shapes::uv_sphere_triangles(s, n))?;
+            shapes::uv_sphere(r, s, n)
+        }
+        Kind::Icosphere(d) => {
+            let f = |s: &str| format!("{base}.icosphere.{s}");
+            let r = cx.positive(&f("radius"), d.radius)?;
+            let n = cx.count(&f("subdivisions"), d.subdivisions, 0, 8)?;
+            limit(cx, base, shapes::icosphere_triangles(n))?;
+            shapes::icosphere(r, n)
+        }
+        Kind::Torus(d) => {
+            let f = |s: &str| format!("{base}.torus.{s}");
+            let big = cx.positive(&f("major_radius"), d.major_radius)?;
+            let small = cx.positive(&f("minor_radius"), d.minor_radius)?;
+            let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
+            let t = cx.count(&f("sides"), d.sides, 3, 4096)?;
+            limit(cx, base, shapes::torus_triangles(s, t))?;
+            shapes::torus(big, small, s, t)
+        }
+        Kind::Cylinder(d) => {
+            let f = |s: &str| format!("{base}.cylinder.{s}");
+            let r = cx.positive(&f("radius"), d.radius)?;
+            let h = cx.positive(&f("height"), d.height)?;
+            let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
+            limit(cx, base, shapes::cylinder_triangles(s, d.caps))?;
+            shapes::cylinder(r, h, s, d.caps)
+        }
+        Kind::Plane(d) => {
+            let f = |s: &str| format!("{base}.plane.{s}");
+            let w = cx.positive(&format!("{}[0]", f("size")), d.size[0])?;
+            let h = cx.positive(&format!("{}[1]", f("size")), d.size[1])?;
+            let nx = cx.count(&format!("{}[0]", f("divisions")), d.divisions[0], 1, 4096)?;
+            let ny = cx.count(&format!("{}[1]", f("divisions")), d.divisions[1], 1, 4096)?;
+            limit(cx, base, shapes::plane_triangles(nx, ny))?;
+            shapes::plane([w, h], [nx, ny])
+        }
+        Kind::Obj(d) => {
+            let (m, w) = crate::obj::load(file, &format!("{base}.obj"), base_dir, d)?;
+            warnings.extend(w.into_iter().map(|w| format!("{label}: {w}")));
+            m
+        }
     })
 }
 
@@ -501,106 +552,8 @@ pub(crate) fn screen_area2(a: V3, b: V3, c: V3) -> f64 {
     (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
 }
 
-fn inside_frame(p: V3, width: u32, height: u32) -> bool {
+pub(crate) fn inside_frame(p: V3, width: u32, height: u32) -> bool {
     p[0] >= 0.0 && p[0] <= width as f64 && p[1] >= 0.0 && p[1] <= height as f64
-}
-
-#[allow(clippy::too_many_arguments)]
-fn project(
-    cx: &Ctx,
-    base: &str,
-    label: &str,
-    m: &WorldMesh,
-    camera: &Camera,
-    material: usize,
-    width: u32,
-    height: u32,
-    warnings: &mut Vec<String>,
-    notes: &mut Vec<String>,
-) -> Result<ScreenMesh, SceneError> {
-    let depth: Vec<f64> = m.positions.iter().map(|&p| camera.depth(p)).collect();
-    let screen: Vec<Option<V3>> = m.positions.iter().map(|&p| camera.project(p)).collect();
-    let (mut near, mut far, mut culled, mut outside) = (0usize, 0usize, 0usize, 0usize);
-    let mut remap = vec![u32::MAX; m.positions.len()];
-    let mut out = ScreenMesh {
-        positions: Vec::new(),
-        normals: Vec::new(),
-        triangles: Vec::new(),
-        material,
-    };
-    for t in &m.triangles {
-        let [a, b, c] = t.map(|i| i as usize);
-        if [a, b, c].iter().any(|&i| i >= m.positions.len()) {
-            return Err(cx.err(base, "internal: vertex index out of range"));
-        }
-        let d = [depth[a], depth[b], depth[c]];
-        if d.iter().any(|&d| d < camera.near) {
-            near += 1;
-            continue;
-        }
-        if d.iter().any(|&d| d > camera.far) {
-            far += 1;
-            continue;
-        }
-        let (Some(pa), Some(pb), Some(pc)) = (screen[a], screen[b], screen[c]) else {
-            near += 1;
-            continue;
-        };
-        if [pa, pb, pc].iter().flatten().any(|c| !c.is_finite()) {
-            return Err(cx.err(
-                base,
-                "the transformed coordinates are too large (not finite in screen space)",
-            ));
-        }
-        if screen_area2(pa, pb, pc) >= 0.0 {
-            culled += 1;
-            continue;
-        }
-        if ![pa, pb, pc].iter().all(|&p| inside_frame(p, width, height)) {
-            outside += 1;
-        }
-        let mut tri = [0u32; 3];
-        for (k, &v) in [a, b, c].iter().enumerate() {
-            if remap[v] == u32::MAX {
-                remap[v] = out.positions.len() as u32;
-                out.positions.push(screen[v].unwrap_or_default());
-                let n = camera.direction_to_screen(m.normals[v]);
-                out.normals.push(normalize(n).unwrap_or([0.0, 0.0, 1.0]));
-            }
-            tri[k] = remap[v];
-        }
-        out.triangles.push(tri);
-    }
-    let total = m.triangles.len();
-    if culled > 0 {
-        notes.push(format!(
-            "{label}: culled {culled} of {total} triangles as back faces"
-        ));
-    }
-    if near > 0 {
-        warnings.push(format!(
-            "{label}: dropped {near} of {total} triangles with a vertex nearer than the near \
-             plane ({}); triangles are not clipped",
-            camera.near
-        ));
-    }
-    if far > 0 {
-        warnings.push(format!(
-            "{label}: dropped {far} of {total} triangles with a vertex beyond the far plane \
-             ({}); triangles are not clipped",
-            camera.far
-        ));
-    }
-    if outside > 0 {
-        warnings.push(format!(
-            "{label}: {outside} triangles reach outside the {width}x{height} frame (the \
-             rasteriser clips them)"
-        ));
-    }
-    if out.triangles.is_empty() && total > 0 {
-        warnings.push(format!("{label}: no triangle is visible"));
-    }
-    Ok(out)
 }
 
 #[allow(clippy::too_many_arguments)]
