@@ -41,7 +41,7 @@ fn model_matches_float_evaluation_within_one_lsb() {
         let (s, r, fb) = simulate(&spec, &scene, method);
         assert_eq!(r.status.errors, 0, "{method}: {}", r.status.describe());
         let grads = shadelsi_setup::prepare(&scene, method);
-        let ch = triangle_channels(&scene, &grads, method, 0, 0).unwrap();
+        let ch = triangle_channels(&scene, &grads, method, spec.output.full_scale(), 0, 0).unwrap();
         let cov = shadelsi_raster::Coverage::new([[4.0, 3.5], [60.0, 10.0], [20.0, 44.0]]).unwrap();
         let mut covered = 0;
         let mut worst = 0i32;

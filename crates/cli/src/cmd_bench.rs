@@ -141,11 +141,7 @@ pub fn run(a: Args) -> Result<()> {
     let mut refp = Vec::new();
     for _ in 0..runs {
         let (t, img) = time(|| {
-            shadelsi_reference::render(
-                &stress,
-                shadelsi_reference::RefMethod::Phong,
-                spec.depth.zbuf_bits,
-            )
+            shadelsi_reference::render(&stress, shadelsi_reference::RefMethod::Phong, &spec)
         });
         let covered = img.covered.iter().filter(|c| **c).count() as f64;
         refp.push(covered / t);

@@ -45,6 +45,8 @@ pub struct ModelImage {
     pub counters: shadelsi_hw::Counters,
     pub status: shadelsi_hw::Status,
     pub truncated: bool,
+    /// The setup's totals (with the register-range contract's counts).
+    pub setup: shadelsi_setup::SetupStats,
 }
 
 /// Run the model. A pixel counts as written when its frame-buffer or z-buffer entry is nonzero
@@ -83,6 +85,7 @@ pub fn run_model(
         counters: r.counters,
         status: r.status,
         truncated: r.truncated,
+        setup: s.stats,
     })
 }
 
@@ -103,7 +106,7 @@ pub fn run(a: Args) -> Result<()> {
         Against::Same => RefMethod::Same(method),
         Against::Phong => RefMethod::Phong,
     };
-    let reference = render(&scene, rm, spec.depth.zbuf_bits);
+    let reference = render(&scene, rm, &spec);
     let model = run_model(&spec, &scene, method, &reference)?;
     let diff = ImageDiff::between(&model.pixels, &model.covered, &reference);
     if let Some(p) = &a.heatmap {
@@ -127,7 +130,7 @@ pub fn run(a: Args) -> Result<()> {
             "model_covered": model.covered.iter().filter(|&&c| c).count(),
             "reference_covered": reference.covered_count(),
             "chip": { "counters": model.counters, "status": model.status,
-                      "truncated": model.truncated },
+                      "truncated": model.truncated, "setup": model.setup },
             "diff": diff, "pass": pass,
             "heatmap": a.heatmap.as_ref().map(|p| p.display().to_string()),
         });
@@ -153,6 +156,7 @@ pub fn run(a: Args) -> Result<()> {
             diff.over_1lsb
         );
         println!("  histogram |error|:count  {}", histogram_line(&diff));
+        println!("{}", crate::common::range_line(&model.setup));
         if let Some((x, y, m, r)) = diff.first_mismatch {
             println!("  first pixel over the bound: ({x}, {y}) model {m} reference {r}");
         }

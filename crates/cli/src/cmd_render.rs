@@ -58,6 +58,7 @@ pub fn run(a: Args) -> Result<()> {
             "  triangles {:>10}   spans {:>10}   command words {:>10}",
             s.stats.triangles, s.stats.spans, s.stats.words
         );
+        println!("{}", crate::common::range_line(&s.stats));
         println!(
             "  clocks    {:>10}   pixels {:>9}   pixels/clock {:>9.3}",
             c.clocks,

@@ -1,14 +1,26 @@
-//! `shadelsi setup`: write the host setup of a scene as JSON.
+//! `shadelsi setup`: write the host setup of a scene as JSON, streamed while it is computed.
 
 use crate::common::{write_atomic, Common};
-use crate::sim::do_setup;
-use anyhow::Result;
-use shadelsi_setup::SetupOptions;
+use anyhow::{anyhow, Result};
+use shadelsi_setup::json::{write_json, Detail};
+
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DetailArg {
+    /// Totals, warnings, power tables and ambient values.
+    Summary,
+    /// Also a record per triangle (channel polynomials, TRI values) and the command words.
+    Triangle,
+    /// Also every span's start values and words.
+    Span,
+}
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
     #[command(flatten)]
     pub common: Common,
+    /// How much to write (a large mesh at `span` writes hundreds of megabytes).
+    #[arg(long, value_enum, default_value = "span")]
+    pub detail: DetailArg,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -16,27 +28,19 @@ pub fn run(a: Args) -> Result<()> {
     let scene = a.common.scene()?;
     let method = a.common.method()?;
     let out = a.common.out_or(format!("{}-setup.json", a.common.stem()));
-    let s = do_setup(
-        &spec,
-        &scene,
-        method,
-        SetupOptions {
-            detail: true,
-            skip_triangles: false,
-        },
-    )?;
-    let hex: Vec<String> = s
-        .words
-        .iter()
-        .map(|w| format!("{w:0width$x}", width = spec.bus.width.div_ceil(4) as usize))
-        .collect();
+    let detail = match a.detail {
+        DetailArg::Summary => Detail::Summary,
+        DetailArg::Triangle => Detail::Triangle,
+        DetailArg::Span => Detail::Span,
+    };
+    let mut s = None;
     write_atomic(&out, |f| {
-        let mut v = serde_json::to_value(&s)?;
-        v["words"] = serde_json::json!(hex);
-        serde_json::to_writer_pretty(&mut *f, &v)?;
-        writeln!(f)?;
+        let r = write_json(&spec, &scene, method, detail, f)
+            .map_err(|e| anyhow!("{}: {e}", scene.name))?;
+        s = Some(r);
         Ok(())
     })?;
+    let s = s.ok_or_else(|| anyhow!("no setup"))?;
     println!(
         "{} triangles, {} spans, {} command words ({} degenerate skipped); wrote {}",
         s.stats.triangles,
@@ -45,5 +49,6 @@ pub fn run(a: Args) -> Result<()> {
         s.stats.degenerate,
         out.display()
     );
+    println!("{}", crate::common::range_line(&s.stats));
     Ok(())
 }

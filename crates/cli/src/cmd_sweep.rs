@@ -312,15 +312,14 @@ pub fn run(a: Args) -> Result<()> {
             .scene()
         })
         .collect::<Result<_>>()?;
-    let zb = base.depth.zbuf_bits;
     let refs: Vec<RefImage> = scenes
         .par_iter()
-        .map(|s| render(s, RefMethod::Same(method), zb))
+        .map(|s| render(s, RefMethod::Same(method), &base))
         .collect();
     let syn: Vec<ScreenScene> = LENGTHS.iter().map(|&l| synthetic(l)).collect();
     let syn_refs: Vec<RefImage> = syn
         .par_iter()
-        .map(|s| render(s, RefMethod::Same(method), zb))
+        .map(|s| render(s, RefMethod::Same(method), &base))
         .collect();
     let out = a.out.clone().unwrap_or_else(|| {
         PathBuf::from(format!("sweep-{}.png", a.group.field().replace('.', "-")))

@@ -186,3 +186,19 @@ pub fn median(mut v: Vec<f64>) -> f64 {
         (v[n / 2 - 1] + v[n / 2]) / 2.0
     }
 }
+
+/// The register-range contract's counts of a setup, as one summary line.
+pub fn range_line(s: &shadelsi_setup::SetupStats) -> String {
+    let r = &s.range;
+    format!(
+        "  range contract: spans proven by bound {}, by exact walk {}; split {} (d {}, s {}, z {}) into {} spans, {} clamped pixels",
+        r.proven_bound,
+        r.proven_exact,
+        r.split,
+        r.left_range[0],
+        r.left_range[1],
+        r.left_range[2],
+        r.split_pieces,
+        r.clamped_pixels
+    )
+}

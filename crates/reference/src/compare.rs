@@ -24,7 +24,7 @@ pub struct ImageDiff {
     pub max_abs: u32,
     /// Mean |model - reference| in LSB over the compared pixels.
     pub mean_abs: f64,
-    /// Peak signal-to-noise ratio in dB over the compared pixels (peak 255); None when the
+    /// Peak signal-to-noise ratio in dB over the compared pixels (peak: the full scale); None when the
     /// compared pixels are identical (infinite PSNR) or there are none.
     pub psnr: Option<f64>,
     /// (|error| in LSB, pixel count) for every error value that occurs, ascending.
@@ -96,7 +96,7 @@ impl ImageDiff {
             d.mean_abs = sum as f64 / d.compared as f64;
             if sum2 > 0 {
                 let mse = sum2 as f64 / d.compared as f64;
-                d.psnr = Some(10.0 * (255.0f64 * 255.0 / mse).log10());
+                d.psnr = Some(10.0 * (reference.full_scale.powi(2) / mse).log10());
             }
         }
         d.histogram = hist
@@ -173,6 +173,7 @@ mod tests {
             method: RefMethod::Phong,
             intensity: px.iter().map(|&p| f64::from(p)).collect(),
             pixels: px,
+            full_scale: 255.0,
             covered,
             material: vec![NO_MATERIAL; n],
             depth: vec![0; n],

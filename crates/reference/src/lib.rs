@@ -13,8 +13,8 @@
 //! * [`machband`] measures Mach bands (method.md section 8): the jumps of intensity and of its
 //!   x-derivative where a scanline crosses an edge shared by two triangles.
 //!
-//! Intensities are in output LSB (255 = full scale) and unrounded; the 8-bit pixel is the
-//! nearest integer, saturated to 0..=255.
+//! Intensities are in output LSB (the hw-spec's full scale FS = 2^pixel_bits - 1 is intensity
+//! 1) and unrounded; the pixel is the nearest integer, saturated to 0..=FS.
 //!
 //! This crate does not depend on the hardware model (`shadelsi-hw`): it is the independent
 //! check of it.
@@ -29,9 +29,7 @@ use shadelsi_scene::math::{add, dot, scale, V3};
 use shadelsi_scene::{Material, ScreenScene};
 use shadelsi_setup::methods::barycentrics;
 use shadelsi_setup::{prepare, triangle_channels, Gradient, Method, Poly2};
-
-/// Output LSB per unit intensity.
-pub const LSB: f64 = 255.0;
+use shadelsi_spec::Spec;
 
 /// Material index of a background pixel in [`RefImage::material`].
 pub const NO_MATERIAL: u16 = u16::MAX;
@@ -88,7 +86,7 @@ impl Serialize for RefMethod {
     }
 }
 
-/// The specular part of a material: `255 ks`, shininess, and whether it is present at all.
+/// A material's terms in output LSB: `FS ka`, `FS kd`, `FS ks`, and the shininess.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Lighting {
     ambient: f64,
@@ -98,11 +96,11 @@ struct Lighting {
 }
 
 impl Lighting {
-    fn of(mat: &Material) -> Lighting {
+    fn of(mat: &Material, full_scale: f64) -> Lighting {
         Lighting {
-            ambient: LSB * mat.ambient,
-            kd: LSB * mat.diffuse,
-            ks: LSB * mat.specular,
+            ambient: full_scale * mat.ambient,
+            kd: full_scale * mat.diffuse,
+            ks: full_scale * mat.specular,
             m: mat.shininess,
         }
     }
@@ -137,14 +135,14 @@ enum Kind {
 
 /// The shading of one triangle as a function of the screen point, in output LSB.
 ///
-/// * Exact Phong: `255 (ka + kd max(0, N.L) + ks max(0, N.H)^m)` with
+/// * Exact Phong: `FS (ka + kd max(0, N.L) + ks max(0, N.H)^m)` with
 ///   `N = normalise(l0 n0 + l1 n1 + l2 n2)`, (l0, l1, l2) the screen-space barycentrics.
-/// * A chip method: `255 ka + max(0, d) + 255 ks clamp(s, 0, 1)^m`, with d and s the setup's
-///   channel polynomials; for Gouraud (no s) just `255 ka + max(0, d)`, d carrying the
+/// * A chip method: `FS ka + max(0, d) + FS ks clamp(s, 0, 1)^m`, with d and s the setup's
+///   channel polynomials; for Gouraud (no s) just `FS ka + max(0, d)`, d carrying the
 ///   interpolated lit term. This is the chip's output rule: with ks = 0 the power-table term is
 ///   0 whether or not the mode has the table.
 ///
-/// Neither is clamped to 0..=255 here; [`pixel_of`] saturates.
+/// (FS the full scale.) Neither is clamped to 0..=FS here; [`pixel_of`] saturates.
 #[derive(Debug, Clone)]
 pub struct TriShader {
     kind: Kind,
@@ -158,20 +156,21 @@ pub struct TriShader {
 impl TriShader {
     /// The shader of triangle `t` of mesh `mi`, or None where the setup would skip the
     /// triangle (zero area, non-finite channels). `grads` from [`shadelsi_setup::prepare`]
-    /// (only kai-smooth uses them).
+    /// (only kai-smooth uses them); `full_scale` from [`shadelsi_spec::Output::full_scale`].
     pub fn new(
         scene: &ScreenScene,
         grads: &[Vec<Option<Gradient>>],
         method: RefMethod,
+        full_scale: f64,
         mi: usize,
         t: usize,
     ) -> Option<TriShader> {
         let mesh = &scene.meshes[mi];
         let mat = scene.materials.get(mesh.material)?;
-        let light = Lighting::of(mat);
+        let light = Lighting::of(mat, full_scale);
         match method {
             RefMethod::Same(m) => {
-                let ch = triangle_channels(scene, grads, m, mi, t)?;
+                let ch = triangle_channels(scene, grads, m, full_scale, mi, t)?;
                 Some(TriShader {
                     kind: Kind::Poly { d: ch.d, s: ch.s },
                     light,
@@ -282,13 +281,14 @@ impl TriShader {
     }
 }
 
-/// The 8-bit pixel of an intensity in LSB: nearest integer (half away from zero), saturated.
+/// The pixel of an intensity in LSB: nearest integer (half away from zero), saturated to
+/// 0..=full_scale.
 #[inline]
-pub fn pixel_of(v: f64) -> u8 {
+pub fn pixel_of(v: f64, full_scale: f64) -> u8 {
     if v.is_nan() {
         0
     } else {
-        v.clamp(0.0, LSB).round() as u8
+        v.clamp(0.0, full_scale).round() as u8
     }
 }
 
@@ -317,7 +317,11 @@ pub fn draw_order(scene: &ScreenScene) -> Vec<(usize, usize)> {
 
 /// The shader of every triangle (None where the setup would skip it), indexed
 /// `[mesh][triangle]`.
-pub fn shaders(scene: &ScreenScene, method: RefMethod) -> Vec<Vec<Option<TriShader>>> {
+pub fn shaders(
+    scene: &ScreenScene,
+    method: RefMethod,
+    full_scale: f64,
+) -> Vec<Vec<Option<TriShader>>> {
     let grads = match method {
         RefMethod::Same(m) => prepare(scene, m),
         RefMethod::Phong => Vec::new(),
@@ -329,7 +333,7 @@ pub fn shaders(scene: &ScreenScene, method: RefMethod) -> Vec<Vec<Option<TriShad
         .map(|(mi, mesh)| {
             (0..mesh.triangles.len())
                 .into_par_iter()
-                .map(|t| TriShader::new(scene, &grads, method, mi, t))
+                .map(|t| TriShader::new(scene, &grads, method, full_scale, mi, t))
                 .collect()
         })
         .collect()
@@ -344,8 +348,10 @@ pub struct RefImage {
     /// Intensity of the visible surface in output LSB, unrounded and unsaturated; 0 for the
     /// background. Row-major, `width * height`.
     pub intensity: Vec<f64>,
-    /// The 8-bit pixels: [`pixel_of`] of `intensity`.
+    /// The pixels: [`pixel_of`] of `intensity`.
     pub pixels: Vec<u8>,
+    /// The full scale the pixels have (2^pixel_bits - 1).
+    pub full_scale: f64,
     /// Whether any triangle covers the pixel.
     pub covered: Vec<bool>,
     /// Material index of the visible surface, [`NO_MATERIAL`] for the background.
@@ -356,13 +362,13 @@ pub struct RefImage {
     pub ramps: Vec<Option<Vec<[u8; 3]>>>,
 }
 
-/// The colour of pixel value `p` under a ramp: colours at evenly spaced intensities 0..=1,
-/// linearly interpolated and rounded; grey (p, p, p) without a ramp (or with fewer than two
-/// colours).
-pub fn ramp_colour(ramp: Option<&[[u8; 3]]>, p: u8) -> [u8; 3] {
+/// The colour of pixel value `p` (of full scale `full_scale`) under a ramp: colours at evenly
+/// spaced intensities 0..=1, linearly interpolated and rounded; grey (p, p, p) without a ramp
+/// (or with fewer than two colours).
+pub fn ramp_colour(ramp: Option<&[[u8; 3]]>, p: u8, full_scale: f64) -> [u8; 3] {
     match ramp {
         Some(r) if r.len() >= 2 => {
-            let t = f64::from(p) / LSB * (r.len() - 1) as f64;
+            let t = f64::from(p) / full_scale * (r.len() - 1) as f64;
             let k = (t.floor() as usize).min(r.len() - 2);
             let f = t - k as f64;
             let mut out = [0u8; 3];
@@ -377,15 +383,24 @@ pub fn ramp_colour(ramp: Option<&[[u8; 3]]>, p: u8) -> [u8; 3] {
     }
 }
 
-/// RGB of an 8-bit image given the material of each pixel: each material's ramp applied to the
+/// RGB of an image given the material of each pixel: each material's ramp applied to the
 /// pixel value; background (material [`NO_MATERIAL`]) black.
-pub fn colourise(pixels: &[u8], material: &[u16], ramps: &[Option<Vec<[u8; 3]>>]) -> Vec<u8> {
+pub fn colourise(
+    pixels: &[u8],
+    material: &[u16],
+    ramps: &[Option<Vec<[u8; 3]>>],
+    full_scale: f64,
+) -> Vec<u8> {
     let mut out = Vec::with_capacity(pixels.len() * 3);
     for (&p, &m) in pixels.iter().zip(material) {
         let c = if m == NO_MATERIAL {
             [0, 0, 0]
         } else {
-            ramp_colour(ramps.get(m as usize).and_then(|r| r.as_deref()), p)
+            ramp_colour(
+                ramps.get(m as usize).and_then(|r| r.as_deref()),
+                p,
+                full_scale,
+            )
         };
         out.extend_from_slice(&c);
     }
@@ -395,7 +410,7 @@ pub fn colourise(pixels: &[u8], material: &[u16], ramps: &[Option<Vec<[u8; 3]>>]
 impl RefImage {
     /// RGB bytes (row-major, 3 per pixel): the material's ramp, grey where it has none.
     pub fn rgb(&self) -> Vec<u8> {
-        colourise(&self.pixels, &self.material, &self.ramps)
+        colourise(&self.pixels, &self.material, &self.ramps, self.full_scale)
     }
     /// Covered pixels.
     pub fn covered_count(&self) -> usize {
@@ -403,12 +418,15 @@ impl RefImage {
     }
 }
 
-/// Render `scene` in f64. `zbuf_bits` is the hw-spec's `depth.zbuf_bits`: depths are quantised
-/// to it and a pixel is written when its value is at least the stored one (stored values start
-/// at 0), in the setup's triangle order, exactly as the model does.
-pub fn render(scene: &ScreenScene, method: RefMethod, zbuf_bits: u32) -> RefImage {
+/// Render `scene` in f64 for the chip `spec`: depths are quantised to its `depth.zbuf_bits` and
+/// a pixel is written when its value is at least the stored one (stored values start at 0), in
+/// the setup's triangle order, exactly as the model does; pixels have its full scale
+/// (`output.pixel_bits`).
+pub fn render(scene: &ScreenScene, method: RefMethod, spec: &Spec) -> RefImage {
     let (w, h) = (scene.width as usize, scene.height as usize);
-    let sh = shaders(scene, method);
+    let zbuf_bits = spec.depth.zbuf_bits;
+    let full_scale = spec.output.full_scale();
+    let sh = shaders(scene, method, full_scale);
     let order = draw_order(scene);
     // Per triangle in draw order: its coverage and shader; bucketed by row.
     struct Item<'a> {
@@ -472,13 +490,14 @@ pub fn render(scene: &ScreenScene, method: RefMethod, zbuf_bits: u32) -> RefImag
                 }
             }
         });
-    let pixels = intensity.iter().map(|&v| pixel_of(v)).collect();
+    let pixels = intensity.iter().map(|&v| pixel_of(v, full_scale)).collect();
     RefImage {
         width: scene.width,
         height: scene.height,
         method,
         intensity,
         pixels,
+        full_scale,
         covered,
         material,
         depth,

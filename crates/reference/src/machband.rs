@@ -18,6 +18,7 @@
 use crate::{shaders, RefMethod, TriShader};
 use serde::Serialize;
 use shadelsi_scene::ScreenScene;
+use shadelsi_spec::Spec;
 use std::collections::HashMap;
 
 /// Mean, 95th percentile (nearest rank) and maximum of a set of values.
@@ -134,7 +135,8 @@ pub fn shared_edges(
 
 /// Every crossing of every shared edge, for `method`.
 pub fn crossings(scene: &ScreenScene, method: RefMethod) -> (u64, Vec<Crossing>) {
-    let sh = shaders(scene, method);
+    // Jumps in output LSB of the built-in spec (the table compares methods, not chips).
+    let sh = shaders(scene, method, Spec::builtin().output.full_scale());
     let edges = shared_edges(scene, &sh);
     let mut out = Vec::new();
     let (w, h) = (f64::from(scene.width), i64::from(scene.height));

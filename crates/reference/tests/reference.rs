@@ -7,6 +7,10 @@ use shadelsi_reference::{render, shaders, RefMethod, NO_MATERIAL};
 use shadelsi_scene::math::normalize;
 use shadelsi_scene::{halfway, Material, ScreenMesh, ScreenScene};
 use shadelsi_setup::Method;
+use shadelsi_spec::Spec;
+
+/// Output LSBs of intensity 1 in the built-in spec (`output.pixel_bits` 8).
+const FS: f64 = 255.0;
 
 fn material(ambient: f64, diffuse: f64, specular: f64, shininess: f64) -> Material {
     Material {
@@ -61,7 +65,7 @@ fn exact_phong_matches_hand_arithmetic() {
     // ka = 0.1, kd = 0.7, ks = 0.2, m = 2: I = 0.1 + 0.7 t + 0.2 t^2 with t = N_z / |N|.
     // Barycentrics of the right triangle: l1 = x / 8, l2 = y / 8, l0 = 1 - l1 - l2.
     // N' = l0 (0,0,1) + l1 (0.6,0,0.8) + l2 (0,0.8,0.6) = (0.6 l1, 0.8 l2, l0 + 0.8 l1 + 0.6 l2).
-    let img = render(&hand_scene(), RefMethod::Phong, 24);
+    let img = render(&hand_scene(), RefMethod::Phong, &Spec::builtin());
     let at = |i: usize, j: usize| img.intensity[j * 10 + i];
 
     // Pixel (1, 1), centre (1.5, 1.5): l1 = l2 = 0.1875, l0 = 0.625.
@@ -126,7 +130,7 @@ fn check_coverage(w: u32, h: u32, tris: &[[[f64; 2]; 3]]) -> usize {
     let s = triangles_scene(w, h, tris);
     let covs: Vec<Coverage> = tris.iter().map(|t| Coverage::new(*t).unwrap()).collect();
     for method in [RefMethod::Phong, RefMethod::Same(Method::KaiCubic)] {
-        let img = render(&s, method, 24);
+        let img = render(&s, method, &Spec::builtin());
         for j in 0..h {
             for i in 0..w {
                 let by: Vec<usize> = (0..tris.len())
@@ -140,7 +144,7 @@ fn check_coverage(w: u32, h: u32, tris: &[[[f64; 2]; 3]]) -> usize {
             }
         }
     }
-    render(&s, RefMethod::Phong, 24).covered_count()
+    render(&s, RefMethod::Phong, &Spec::builtin()).covered_count()
 }
 
 #[test]
@@ -169,7 +173,7 @@ fn axis_edges_follow_the_top_left_rule() {
             [[0.5, 0.5], [2.5, 2.5], [0.5, 2.5]],
         ],
     );
-    let img = render(&s, RefMethod::Phong, 24);
+    let img = render(&s, RefMethod::Phong, &Spec::builtin());
     let covered: Vec<(u32, u32)> = (0..64u32)
         .filter(|&k| img.covered[k as usize])
         .map(|k| (k % 8, k / 8))
@@ -198,7 +202,11 @@ fn a_fan_around_a_vertex_has_no_gaps() {
     let tris: Vec<[[f64; 2]; 3]> = (0..7).map(|k| [c, rim[k], rim[(k + 1) % 7]]).collect();
     let n = check_coverage(21, 20, &tris);
     // Every pixel centre strictly inside the polygon is covered.
-    let img = render(&triangles_scene(21, 20, &tris), RefMethod::Phong, 24);
+    let img = render(
+        &triangles_scene(21, 20, &tris),
+        RefMethod::Phong,
+        &Spec::builtin(),
+    );
     let mut inside = 0;
     for j in 0..20 {
         for i in 0..21 {
@@ -241,7 +249,7 @@ fn curved_scene(specular: f64) -> ScreenScene {
 fn analytic_derivatives_match_finite_differences() {
     let s = curved_scene(0.5);
     for m in RefMethod::all() {
-        let sh = shaders(&s, m);
+        let sh = shaders(&s, m, FS);
         let t = sh[0][0].as_ref().unwrap();
         for &(x, y) in &[(20.0, 15.0), (30.5, 12.25), (18.0, 30.0)] {
             let h = 1e-5;
@@ -260,9 +268,9 @@ fn analytic_derivatives_match_finite_differences() {
 fn cubic_is_phong_at_vertices_and_close_along_edges() {
     for specular in [0.0, 0.5] {
         let s = curved_scene(specular);
-        let cubic = shaders(&s, RefMethod::Same(Method::KaiCubic));
-        let phong = shaders(&s, RefMethod::Phong);
-        let bishop = shaders(&s, RefMethod::Same(Method::Bishop));
+        let cubic = shaders(&s, RefMethod::Same(Method::KaiCubic), FS);
+        let phong = shaders(&s, RefMethod::Phong, FS);
+        let bishop = shaders(&s, RefMethod::Same(Method::Bishop), FS);
         let (c, p, b) = (
             cubic[0][0].as_ref().unwrap(),
             phong[0][0].as_ref().unwrap(),
@@ -318,7 +326,7 @@ fn kai_smooth_gradient_is_continuous_at_vertices() {
         .into_iter()
         .enumerate()
     {
-        let sh = shaders(&s, RefMethod::Same(m));
+        let sh = shaders(&s, RefMethod::Same(m), FS);
         let grads = shadelsi_setup::prepare(&s, Method::KaiSmooth);
         for (mi, edge, [t1, t2]) in shared_edges(&s, &sh) {
             for v in edge {
@@ -378,8 +386,8 @@ fn same_method_reference_uses_the_output_rule() {
     let m = &s.materials[0];
     for method in Method::ALL {
         let grads = shadelsi_setup::prepare(&s, method);
-        let ch = shadelsi_setup::triangle_channels(&s, &grads, method, 0, 0).unwrap();
-        let img = render(&s, RefMethod::Same(method), 24);
+        let ch = shadelsi_setup::triangle_channels(&s, &grads, method, FS, 0, 0).unwrap();
+        let img = render(&s, RefMethod::Same(method), &Spec::builtin());
         for j in 0..48u32 {
             for i in 0..64u32 {
                 let k = (j * 64 + i) as usize;
@@ -402,7 +410,7 @@ fn same_method_reference_uses_the_output_rule() {
 fn rgb_uses_the_ramp() {
     let mut s = hand_scene();
     s.materials[0].ramp = Some(vec![[0, 0, 0], [255, 0, 0], [255, 255, 255]]);
-    let img = render(&s, RefMethod::Phong, 24);
+    let img = render(&s, RefMethod::Phong, &Spec::builtin());
     let rgb = img.rgb();
     // Pixel (1,1) is 249: t = 249/255 * 2 = 1.952941, between red and white: (255, 243, 243).
     let k = (10 + 1) * 3;
@@ -411,6 +419,6 @@ fn rgb_uses_the_ramp() {
     let k = (7 * 10 + 7) * 3;
     assert_eq!(&rgb[k..k + 3], &[0, 0, 0]);
     // No ramp: grey.
-    let g = render(&hand_scene(), RefMethod::Phong, 24).rgb();
+    let g = render(&hand_scene(), RefMethod::Phong, &Spec::builtin()).rgb();
     assert_eq!(&g[33..36], &[249, 249, 249]);
 }

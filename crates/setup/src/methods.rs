@@ -7,9 +7,6 @@ use serde::Serialize;
 use shadelsi_scene::math::{add, dot, scale, sub, V3};
 use shadelsi_scene::Material;
 
-/// Output LSB per unit intensity (8-bit pixel: 255 = intensity 1).
-pub const LSB_PER_UNIT: f64 = 255.0;
-
 /// A host shading method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -73,6 +70,9 @@ pub struct TriInput<'a> {
     pub material: &'a Material,
     pub light: V3,
     pub halfway: V3,
+    /// Output LSBs of intensity 1: the hw-spec's full scale, 2^pixel_bits - 1
+    /// ([`shadelsi_spec::Output::full_scale`]); channel d is in these units.
+    pub full_scale: f64,
 }
 
 /// Screen-space barycentrics as affine polynomials with origin at vertex 0.
@@ -390,8 +390,8 @@ pub enum ControlPoints {
 pub struct Channels {
     pub method: Method,
     pub control_points: ControlPoints,
-    /// Diffuse channel in output LSB: 255 * kd * N.L (Gouraud: 255 * (kd max(0,N.L) +
-    /// ks max(0,N.H)^m) interpolated, the whole lit term).
+    /// Diffuse channel in output LSB: FS kd N.L (Gouraud: FS (kd max(0,N.L) +
+    /// ks max(0,N.H)^m) interpolated, the whole lit term), FS the full scale.
     pub d: Poly2,
     /// Specular argument N.H (None for Gouraud, whose d carries the specular term).
     pub s: Option<Poly2>,
@@ -466,7 +466,7 @@ pub(crate) fn channels_with(
 ) -> Option<Channels> {
     let bary = barycentrics(&t.p)?;
     let m = t.material;
-    let kd = LSB_PER_UNIT * m.diffuse;
+    let kd = t.full_scale * m.diffuse;
     let z = bary[0]
         .scale(t.p[0][2])
         .add(&bary[1].scale(t.p[1][2]))
@@ -480,7 +480,7 @@ pub(crate) fn channels_with(
     let (control_points, d, s) = match method {
         Method::Gouraud => {
             let iv = t.n.map(|n| {
-                LSB_PER_UNIT
+                t.full_scale
                     * (m.diffuse * dot(n, t.light).max(0.0)
                         + m.specular * dot(n, t.halfway).max(0.0).powf(m.shininess))
             });

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{halfway, material, max_abs_diff, point, Rng};
+use common::{halfway, material, max_abs_diff, point, Rng, FS};
 use shadelsi_scene::math::V3;
 use shadelsi_setup::methods::{cubic_points, eval_cubic, quad_points};
 use shadelsi_setup::{channels, Method, TriInput};
@@ -109,6 +109,7 @@ fn cubic_value_and_derivative_are_exact_at_both_ends_of_every_edge() {
             material: &m,
             light,
             halfway: h,
+            full_scale: FS,
         };
         let ch = channels(&input, Method::KaiCubic, [None; 3]).expect("channels");
         let s = ch.s.expect("s channel");
@@ -232,6 +233,7 @@ fn bezier_triangle_equals_the_product_form() {
             material: &m,
             light,
             halfway: h,
+            full_scale: FS,
         };
         let cubic = channels(&input, Method::KaiCubic, [None; 3]).expect("cubic");
         let quad = channels(&input, Method::KaiQuad, [None; 3]).expect("quad");

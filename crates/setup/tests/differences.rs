@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{halfway, material, Rng};
+use common::{halfway, material, Rng, FS};
 use shadelsi_setup::{channels, quantized_differences, Method, Poly2, TriInput};
 use shadelsi_spec::{RegId, Spec};
 
@@ -123,6 +123,7 @@ fn quantisation_error_stays_within_the_hw_spec_bound() {
             material: &m,
             light,
             halfway: h,
+            full_scale: FS,
         };
         let ch = channels(&input, method, [None; 3]).expect("channels");
         let spans_of = shadelsi_raster::spans(p.map(|v| [v[0], v[1]]), 4096, 4096).expect("spans");

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::Rng;
+use common::{Rng, FS};
 use shadelsi_scene::math::V3;
 use shadelsi_scene::{Material, ScreenMesh};
 use shadelsi_setup::{channels, prepare, triangle_channels, vertex_gradients, Method, TriInput};
@@ -38,6 +38,7 @@ fn normal_gradient(
                 material: &m,
                 light,
                 halfway,
+                full_scale: FS,
             },
             method,
             g,
@@ -190,7 +191,8 @@ fn smooth_gradient_is_continuous_in_the_builtin_scenes() {
             let kd = 255.0 * scene.materials[mesh.material].diffuse;
             let mut seen: Vec<Vec<([f64; 2], [f64; 2])>> = vec![Vec::new(); mesh.positions.len()];
             for (t, tri) in mesh.triangles.iter().enumerate() {
-                let Some(ch) = triangle_channels(&scene, &grads, Method::KaiSmooth, mi, t) else {
+                let Some(ch) = triangle_channels(&scene, &grads, Method::KaiSmooth, FS, mi, t)
+                else {
                     continue;
                 };
                 for &v in tri {

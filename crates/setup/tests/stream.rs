@@ -33,7 +33,9 @@ fn reference_stream(spec: &Spec, scene: &ScreenScene, method: Method) -> Vec<u64
             let Ok(cov) = Coverage::new(p.map(|v| [v[0], v[1]])) else {
                 continue;
             };
-            let Some(ch) = triangle_channels(scene, &grads, method, mi, t) else {
+            let Some(ch) =
+                triangle_channels(scene, &grads, method, spec.output.full_scale(), mi, t)
+            else {
                 continue;
             };
             let spans = cov.spans(scene.width, scene.height);

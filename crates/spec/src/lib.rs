@@ -261,6 +261,11 @@ impl Output {
             signed: false,
         }
     }
+    /// Output LSBs of intensity 1 (the largest pixel, 2^pixel_bits - 1): the unit of channel d,
+    /// the ambient register and the table entries.
+    pub fn full_scale(&self) -> f64 {
+        mask(self.pixel_bits) as f64
+    }
     /// Width of the output sum (ambient + diffuse tap + table entry), before saturation:
     /// three unsigned terms each below 2^(pixel_bits+1) need two more bits.
     pub fn sum_width(&self) -> u32 {

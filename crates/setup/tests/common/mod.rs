@@ -123,3 +123,7 @@ pub fn point(p: &[V3; 3], b: [f64; 3]) -> [f64; 2] {
         b[0] * p[0][1] + b[1] * p[1][1] + b[2] * p[2][1],
     ]
 }
+
+/// Output LSBs of intensity 1 in the built-in spec (`output.pixel_bits` 8).
+#[allow(dead_code)]
+pub const FS: f64 = 255.0;
