@@ -316,6 +316,6 @@ fn every_pixel_width_is_within_one_lsb_of_its_method() {
         let scene = shadelsi_scene::builtin("default").expect("default");
         let reference = render(&scene, RefMethod::Same(Method::KaiCubic), &spec);
         let top = *reference.pixels.iter().max().expect("pixels");
-        assert!(u32::from(top) <= (1 << bits) - 1 && u32::from(top) >= (1 << (bits - 1)));
+        assert!(u32::from(top) < (1 << bits) && u32::from(top) >= (1 << (bits - 1)));
     }
 }
