@@ -276,5 +276,10 @@ mod tests {
         assert_eq!(r.first_exit(&[2.0 - lsb30, lsb30, 0.0, 0.0], 2), Some(1));
         assert!(r.bound_proves(&[top - 1e-3, 0.0, 0.0, 0.0], 2048));
         assert!(!r.bound_proves(&[top, 0.0, 0.0, 0.0], 1));
+        // Below the top, but the f load (2^-30) rounds it to 2.0: the bound must allow for
+        // the rounding, and the exact walk sees it.
+        let near = [top - (2f64).powi(-32), 0.0, 0.0, 0.0];
+        assert_eq!(r.first_exit(&near, 1), Some(0));
+        assert!(!r.bound_proves(&near, 1));
     }
 }
