@@ -16,7 +16,7 @@
 //! Intensities are in output LSB (the hw-spec's full scale FS = 2^pixel_bits - 1 is intensity
 //! 1) and unrounded; the pixel is the nearest integer, saturated to 0..=FS.
 //!
-//! This crate does not depend on the hardware model (`shadelsi-hw`): it is the independent
+//! This crate must not depend on the hardware model (`shadelsi-hw`): it is the independent
 //! check of it.
 
 pub mod compare;
