@@ -66,6 +66,8 @@ pub struct ChannelRange {
     hi_real: f64,
     /// The output stage sees f only through clamp(f, clamp[0], clamp[1]).
     clamp: [f64; 2],
+    /// Half a carried LSB of each load (0 above the degree).
+    half_lsb: [f64; 4],
 }
 
 impl ChannelRange {
@@ -75,7 +77,9 @@ impl ChannelRange {
     pub fn new(loads: &[Load], reg: Fixed, clamp: [f64; 2]) -> ChannelRange {
         let degree = loads.len() - 1;
         let mut l = [None; 4];
+        let mut half_lsb = [0.0; 4];
         for (j, ld) in loads.iter().enumerate() {
+            half_lsb[j] = 0.5 * ld.carried.lsb();
             l[j] = Some(RegLoad::new(
                 RegId {
                     chan: 0,
@@ -99,6 +103,7 @@ impl ChannelRange {
             lo_real,
             hi_real,
             clamp: [clamp[0].max(lo_real), clamp[1].min(hi_real)],
+            half_lsb,
         }
     }
 
@@ -114,14 +119,15 @@ impl ChannelRange {
         let l = f64::from(n.max(1) - 1);
         // Power basis of G: a1 t + a2 t^2 + a3 t^3 (t(t-1)/2 and t(t-1)(t-2)/6 expanded),
         // then t = l u and the Bernstein coefficients on u in [0, 1].
-        let a1 = d1 - d2 / 2.0 + d3 / 3.0;
-        let a2 = (d2 - d3) / 2.0;
-        let a3 = d3 / 6.0;
+        const THIRD: f64 = 1.0 / 3.0;
+        let a1 = d1 - 0.5 * d2 + THIRD * d3;
+        let a2 = 0.5 * (d2 - d3);
+        let a3 = (1.0 / 6.0) * d3;
         let (c1, c2, c3) = (a1 * l, a2 * l * l, a3 * l * l * l);
         let b = [
             d0,
-            d0 + c1 / 3.0,
-            d0 + (2.0 * c1 + c2) / 3.0,
+            d0 + THIRD * c1,
+            d0 + THIRD * (2.0 * c1 + c2),
             d0 + c1 + c2 + c3,
         ];
         let (mn, mx) = b
@@ -129,16 +135,12 @@ impl ChannelRange {
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, z), &x| {
                 (a.min(x), z.max(x))
             });
-        let mut acc = 0.0;
-        let mut binom = 1.0; // C(l, j)
-        for (j, ld) in self.loads.iter().enumerate().take(self.degree + 1) {
-            if j > 0 {
-                binom = binom * (l - (j - 1) as f64) / j as f64;
-            }
-            if let Some(ld) = ld {
-                acc += binom.max(0.0) * 0.5 * ld.ld.carried.lsb();
-            }
-        }
+        // sum_j C(l, j) half LSBs (C(l, j) = 0 for j > l, where the products are <= 0).
+        let h = &self.half_lsb;
+        let acc = h[0]
+            + l * h[1]
+            + (l * (l - 1.0) * 0.5).max(0.0) * h[2]
+            + (l * (l - 1.0) * (l - 2.0) * (1.0 / 6.0)).max(0.0) * h[3];
         let mag = d0.abs() + (d1.abs() + d2.abs() + d3.abs()) * (1.0 + l + l * l + l * l * l);
         let slack = 64.0 * f64::EPSILON * mag + f64::MIN_POSITIVE;
         let lo = mn - acc - slack;
@@ -211,17 +213,20 @@ pub enum Proof {
 }
 
 /// The proof for one span over `n` pixels of the channels `(index, range, start values)`.
-pub fn prove(chans: &[(usize, &ChannelRange, [f64; 4])], n: u32) -> Proof {
+pub fn prove<'r>(
+    chans: impl Iterator<Item = (usize, &'r ChannelRange, [f64; 4])>,
+    n: u32,
+) -> Proof {
     let mut exact = false;
     let mut exit: Option<(u32, usize)> = None;
     for (c, r, v) in chans {
-        if r.bound_proves(v, n) {
+        if r.bound_proves(&v, n) {
             continue;
         }
         exact = true;
-        if let Some(k) = r.first_exit(v, n) {
+        if let Some(k) = r.first_exit(&v, n) {
             if exit.is_none_or(|(e, _)| k < e) {
-                exit = Some((k, *c));
+                exit = Some((k, c));
             }
         }
     }

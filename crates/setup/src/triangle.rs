@@ -260,15 +260,12 @@ impl<'a> TriContext<'a> {
     fn checked<'s>(
         &'s self,
         plan: &'s ModePlan,
-        v: &Starts,
-    ) -> Vec<(usize, &'s ChannelRange, [f64; 4])> {
-        let mut c: Vec<_> = plan
-            .ranges
+        v: &'s Starts,
+    ) -> impl Iterator<Item = (usize, &'s ChannelRange, [f64; 4])> + 's {
+        plan.ranges
             .iter()
             .map(|(chan, r)| (*chan as usize, r, v.chan[*chan as usize]))
-            .collect();
-        c.push((Z_CHANNEL, &self.zrange, v.z));
-        c
+            .chain(std::iter::once((Z_CHANNEL, &self.zrange, v.z)))
     }
 
     /// One span of at most `frame.max_span` pixels, held to the contract.
@@ -285,7 +282,7 @@ impl<'a> TriContext<'a> {
         x1: u32,
     ) {
         let v = self.starts(plan, ch, dz, y, x0);
-        match prove(&self.checked(plan, &v), x1 - x0 + 1) {
+        match prove(self.checked(plan, &v), x1 - x0 + 1) {
             Proof::Bound => st.range.proven_bound += 1,
             Proof::Exact => st.range.proven_exact += 1,
             Proof::Exit { chan, .. } => {
@@ -319,8 +316,7 @@ impl<'a> TriContext<'a> {
             let n = x1 - x + 1;
             let run = self
                 .checked(plan, &v)
-                .iter()
-                .filter_map(|(_, r, s)| r.first_exit(s, n))
+                .filter_map(|(_, r, s)| r.first_exit(&s, n))
                 .min()
                 .unwrap_or(n);
             let last = if run > 0 {
