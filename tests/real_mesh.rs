@@ -15,7 +15,7 @@ fn load(text: &str, dir: &Path) -> Loaded {
 }
 
 fn coverage_of_reference(l: &Loaded) -> Vec<bool> {
-    render(&l.scene, RefMethod::Phong, Spec::builtin().depth.zbuf_bits).covered
+    render(&l.scene, RefMethod::Phong, &Spec::builtin()).covered
 }
 
 /// Covered pixels of the chip: the material has ambient > 0, so a covered pixel is never 0.
@@ -107,7 +107,7 @@ fn fold_scene(crease: &str) -> String {
 
 /// The distinct exact-Phong pixel values of a scene.
 fn distinct_values(l: &Loaded) -> Vec<u8> {
-    let img = render(&l.scene, RefMethod::Phong, Spec::builtin().depth.zbuf_bits);
+    let img = render(&l.scene, RefMethod::Phong, &Spec::builtin());
     let mut v: Vec<u8> = img
         .pixels
         .iter()

@@ -87,11 +87,8 @@ pub fn cells(spec: &Spec, scenes: &[ScreenScene]) -> Result<Vec<Cell>, String> {
     jobs.par_iter()
         .map(|&(scene, m)| {
             let run = run_model(spec, scene, m)?;
-            let same = diff(
-                &run,
-                &render(scene, RefMethod::Same(m), spec.depth.zbuf_bits),
-            );
-            let phong = diff(&run, &render(scene, RefMethod::Phong, spec.depth.zbuf_bits));
+            let same = diff(&run, &render(scene, RefMethod::Same(m), spec));
+            let phong = diff(&run, &render(scene, RefMethod::Phong, spec));
             let st = &run.setup.stats;
             let modes = scene
                 .materials

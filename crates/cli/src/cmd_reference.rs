@@ -52,7 +52,7 @@ pub fn run(a: Args) -> Result<()> {
     let loaded = load_counted(&common)?;
     let scene = &loaded.scene;
     let out = common.out_or(format!("{}-ref.png", common.stem()));
-    let img = render(scene, method, spec.depth.zbuf_bits);
+    let img = render(scene, method, &spec);
     let (w, h) = (img.width, img.height);
     if a.rgb {
         let rgb = img.rgb();

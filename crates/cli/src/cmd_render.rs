@@ -116,7 +116,12 @@ fn simulate_rgb(spec: &Spec, scene: &ScreenScene, s: &Setup) -> Result<(Chip, Ru
         );
     }
     let ramps: Vec<_> = scene.materials.iter().map(|m| m.ramp.clone()).collect();
-    let rgb = colourise(chip.frame_buffer(), &plane.plane, &ramps);
+    let rgb = colourise(
+        chip.frame_buffer(),
+        &plane.plane,
+        &ramps,
+        spec.output.full_scale(),
+    );
     Ok((chip, r, rgb))
 }
 
@@ -174,6 +179,7 @@ pub fn run(a: Args) -> Result<()> {
             "  triangles {:>10}   spans {:>10}   command words {:>10}",
             s.stats.triangles, s.stats.spans, s.stats.words
         );
+        println!("{}", crate::common::range_line(&s.stats));
         println!(
             "  clocks    {:>10}   pixels {:>9}   pixels/clock {:>9.3}",
             c.clocks,

@@ -73,10 +73,15 @@ fn render_rgb_is_the_frame_buffer_through_the_reference_look_up() {
     let r = render(
         &l,
         RefMethod::parse("kai-cubic").unwrap(),
-        shadelsi_spec::Spec::builtin().depth.zbuf_bits,
+        &shadelsi_spec::Spec::builtin(),
     );
     let ramps: Vec<_> = l.materials.iter().map(|m| m.ramp.clone()).collect();
-    let want = colourise(&g, &r.material, &ramps);
+    let want = colourise(
+        &g,
+        &r.material,
+        &ramps,
+        shadelsi_spec::Spec::builtin().output.full_scale(),
+    );
     let both = r
         .material
         .iter()
