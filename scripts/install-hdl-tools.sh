@@ -1,16 +1,17 @@
 #!/usr/bin/env bash
 # Installs the HDL tools the RTL co-simulation needs (Debian packages): verilator (lint and
-# co-simulation), iverilog (the second, independent simulator) and yosys (synthesis).
-# Run as root on Debian/Ubuntu. Does nothing when all three are already on PATH.
+# co-simulation), iverilog (the second, independent simulator) and yosys (synthesis), and
+# gtkwave with xvfb-run (the test that loads a saved waveform view in GTKWave on a virtual X
+# display). Run as root on Debian/Ubuntu. Does nothing when all are already on PATH.
 set -euo pipefail
 missing=()
-for tool in verilator iverilog yosys; do
+for tool in verilator iverilog yosys gtkwave xvfb-run; do
   if ! command -v "$tool" >/dev/null 2>&1; then
     missing+=("$tool")
   fi
 done
 if [ ${#missing[@]} -eq 0 ]; then
-  echo "install-hdl-tools: verilator, iverilog and yosys are installed"
+  echo "install-hdl-tools: verilator, iverilog, yosys, gtkwave and xvfb-run are installed"
   exit 0
 fi
 echo "install-hdl-tools: installing ${missing[*]}"
@@ -31,9 +32,10 @@ fi
 export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update
 # The Debian package of Icarus Verilog is `iverilog`; verilator needs a C++ compiler and make
-# to build its models.
-$SUDO apt-get install -y --no-install-recommends verilator iverilog yosys g++ make
-for tool in verilator iverilog yosys; do
+# to build its models; xvfb-run is in `xvfb` and needs `xauth`.
+$SUDO apt-get install -y --no-install-recommends verilator iverilog yosys g++ make \
+  gtkwave xvfb xauth
+for tool in verilator iverilog yosys gtkwave xvfb-run; do
   command -v "$tool" >/dev/null 2>&1 || { echo "error: $tool still missing" >&2; exit 2; }
 done
 verilator --version

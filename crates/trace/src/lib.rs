@@ -14,6 +14,8 @@
 //! - [`VcdSink`]: an IEEE 1364-2005 (section 18) value change dump with the dotted signal names
 //!   as nested scopes under `chip`, a `clk` signal, and a time scale derived from the spec's clock
 //!   period.
+//! - [`FstSink`]: the same waveform as GTKWave's compressed FST format (through the
+//!   `fst-writer` crate), written on a thread of its own to a seekable writer.
 //!
 //! CSV and JSON Lines hold each value as the integer the register holds: unsigned decimal for
 //! unsigned signals, signed decimal (sign-extended from the signal's width) for signed ones. VCD
@@ -33,6 +35,7 @@ use std::str::FromStr;
 mod csv;
 mod diff;
 mod fields;
+mod fst;
 mod jsonl;
 mod num;
 mod out;
@@ -41,6 +44,7 @@ mod window;
 
 pub use csv::CsvSink;
 pub use diff::{diff_trace_files, diff_traces, DiffReport, Divergence, LengthMismatch, Side};
+pub use fst::FstSink;
 pub use jsonl::JsonlSink;
 pub use num::{format_vcd_vector, signed_value};
 pub use vcd::{vcd_id, VcdSink, VcdTimescale};

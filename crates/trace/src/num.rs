@@ -156,7 +156,7 @@ pub(crate) fn write_value<D: Dst + ?Sized>(
 
 /// `BIN8[x]`: the eight binary digits of the byte `x`, most significant first, as the bytes of a
 /// little-endian `u64`.
-const BIN8: [u64; 256] = {
+pub(crate) const BIN8: [u64; 256] = {
     let mut t = [0u64; 256];
     let mut x = 0;
     while x < 256 {

@@ -222,7 +222,7 @@ fn vcd_name(s: &str) -> String {
 }
 
 /// The current UTC date (or `SOURCE_DATE_EPOCH`, for reproducible dumps).
-fn now_utc() -> String {
+pub(crate) fn now_utc() -> String {
     let secs = std::env::var("SOURCE_DATE_EPOCH")
         .ok()
         .and_then(|s| s.trim().parse::<u64>().ok())

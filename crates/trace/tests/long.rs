@@ -269,3 +269,57 @@ fn a_dropped_sink_writes_what_it_holds() {
         "the dropped sink's text differs"
     );
 }
+
+#[test]
+fn long_fst_holds_every_value_across_blocks() {
+    let run = run();
+    for (window, sel, inside) in windows() {
+        let sigs = signals();
+        // Small blocks: the file has many value change blocks.
+        let mut sink =
+            shadelsi_trace::FstSink::new(io::Cursor::new(Vec::new()), &sigs, &window, PERIOD_NS)
+                .unwrap()
+                .with_block_bytes(20_000);
+        feed(&mut sink, &run);
+        let bytes = sink.finish().unwrap().into_inner();
+        let mut wave = wellen::simple::read_from_reader(io::Cursor::new(bytes)).unwrap();
+        let h = wave.hierarchy();
+        let refs: Vec<_> = sel
+            .iter()
+            .map(|&i| {
+                let mut path: Vec<&str> = vec!["chip"];
+                path.extend(sigs[i].name.split('.'));
+                let leaf = path.pop().unwrap();
+                h[h.lookup_var(&path, &leaf).unwrap()].signal_ref()
+            })
+            .collect();
+        wave.load_signals(&refs);
+        let times = wave.time_table().to_vec();
+        let mut last: Option<u64> = None;
+        let mut checked = 0;
+        for (c, vals) in run.iter().filter(|(c, _)| inside(*c)) {
+            if last.is_some_and(|l| *c <= l) {
+                continue;
+            }
+            last = Some(*c);
+            let idx = times.binary_search(&(c * 100)).unwrap() as u32;
+            for (&i, r) in sel.iter().zip(&refs) {
+                let s = wave.get_signal(*r).unwrap();
+                let bits = s
+                    .get_value_at(&s.get_offset(idx).unwrap(), 0)
+                    .to_bit_string()
+                    .unwrap();
+                let got = u64::from_str_radix(&bits, 2).unwrap();
+                assert_eq!(
+                    got,
+                    vals[i] & mask(sigs[i].width),
+                    "{} at clock {c}",
+                    sigs[i].name
+                );
+            }
+            checked += 1;
+        }
+        assert!(checked > 40_000, "{checked}");
+        assert_eq!(times.last(), Some(&((last.unwrap() + 1) * 100)));
+    }
+}
