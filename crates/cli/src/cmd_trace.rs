@@ -5,9 +5,13 @@
 use crate::common::{write_atomic, Common};
 use crate::sim::{do_setup, simulate};
 use anyhow::{anyhow, bail, Context, Result};
-use shadelsi_hw::{Chip, RunResult};
-use shadelsi_setup::SetupOptions;
-use shadelsi_trace::{Format, Sink, Window};
+use shadelsi_hw::{Chip, Probe, RunResult, Signal};
+use shadelsi_scene::ScreenScene;
+use shadelsi_setup::{Setup, SetupOptions};
+use shadelsi_spec::Spec;
+use shadelsi_trace::{
+    gtkw_save_file, ClockRange, FirstSpan, Format, FstSink, GtkwView, Sink, VcdTimescale, Window,
+};
 use std::path::Path;
 
 #[derive(clap::Args, Debug)]
@@ -75,13 +79,111 @@ pub fn run(a: Args) -> Result<()> {
             out.display()
         );
     }
-    write_trace(&a.common, &a.window, format, &out)
+    write_trace(&a.common, &a.window, Output::Text(format), &out, false)
 }
 
-/// Set up the scene, run the model with a `format` sink over the window as the probe, and
+/// What `write_trace` writes: a text trace or waveform of the streaming sinks, or FST.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Output {
+    Text(Format),
+    Fst,
+}
+
+impl std::fmt::Display for Output {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Output::Text(format) => write!(f, "{format}"),
+            Output::Fst => f.write_str("FST"),
+        }
+    }
+}
+
+/// Write a file atomically through an owned, seekable `File` (FST seeks back to its header):
+/// a temporary file beside `path`, renamed over it only when `write` succeeds.
+fn write_atomic_file(
+    path: &Path,
+    write: impl FnOnce(std::fs::File) -> Result<std::fs::File>,
+) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let tmp = tempfile::Builder::new()
+        .prefix(".shadelsi-")
+        .tempfile_in(&dir)
+        .with_context(|| format!("{}: cannot create the output file", path.display()))?;
+    let file = tmp
+        .reopen()
+        .with_context(|| format!("{}: cannot create the output file", path.display()))?;
+    let file = write(file).with_context(|| format!("{}: writing failed", path.display()))?;
+    drop(file);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let _ = tmp
+            .as_file()
+            .set_permissions(std::fs::Permissions::from_mode(0o644));
+    }
+    tmp.persist(path)
+        .map_err(|e| anyhow!("{}: cannot write: {}", path.display(), e.error))?;
+    Ok(())
+}
+
+/// A finished traced run: its result, and the first span's clocks when they were watched.
+struct Traced {
+    result: RunResult,
+    span: Option<ClockRange>,
+}
+
+/// What a traced run needs.
+struct Run<'a> {
+    spec: &'a Spec,
+    scene: &'a ScreenScene,
+    setup: &'a Setup,
+    limit: Option<u64>,
+    window: &'a Window,
+    signals: &'a [Signal],
+    gtkw: bool,
+}
+
+impl Run<'_> {
+    /// Run with `sink` as the probe (behind a first-span watch for the saved view); refuse a
+    /// window that starts after the run's last clock. Returns the sink, not finished.
+    fn run<P: Probe>(&self, sink: P) -> Result<(P, Traced)> {
+        let start = self.window.clocks.start;
+        let (sink, result, span) = if self.gtkw {
+            let mut watch = FirstSpan::new(sink, self.signals, start)
+                .context("the chip has no array.active or span.count signal")?;
+            let (_, r) = simulate(self.spec, self.scene, self.setup, &mut watch, self.limit);
+            let span = watch.span();
+            (watch.inner, r, span)
+        } else {
+            let mut sink = sink;
+            let (_, r) = simulate(self.spec, self.scene, self.setup, &mut sink, self.limit);
+            (sink, r, None)
+        };
+        if result.counters.clocks <= start {
+            return Err(NothingTraced(format!(
+                "--cycles {}: the run ended after {} clocks, before the window starts: nothing to trace",
+                self.window.clocks, result.counters.clocks
+            ))
+            .into());
+        }
+        Ok((sink, Traced { result, span }))
+    }
+}
+
+/// Set up the scene, run the model with an `output` sink over the window as the probe, and
 /// write the trace to `out` atomically (nothing is left behind on an error). Everything that
-/// can be checked is checked before the output file is created.
-pub fn write_trace(common: &Common, wa: &WindowArgs, format: Format, out: &Path) -> Result<()> {
+/// can be checked is checked before the output file is created. With `gtkw`, a GTKWave save
+/// file is written beside it (`<out stem>.gtkw`).
+pub fn write_trace(
+    common: &Common,
+    wa: &WindowArgs,
+    output: Output,
+    out: &Path,
+    gtkw: bool,
+) -> Result<()> {
     let spec = common.spec()?;
     let scene = common.scene()?;
     let method = common.method()?;
@@ -98,10 +200,10 @@ pub fn write_trace(common: &Common, wa: &WindowArgs, format: Format, out: &Path)
     // The signal list (it depends on the spec only), to check the filter before anything runs
     // or is written.
     let signals = Chip::new(&spec, 1, 1).signals().to_vec();
-    let selected = window
+    let sel = window
         .select(&signals)
-        .map_err(|e| anyhow!("--signals: {e}"))?
-        .len();
+        .map_err(|e| anyhow!("--signals: {e}"))?;
+    let selected = sel.len();
     let start = window.clocks.start;
     if let Some(m) = wa.max_clocks {
         if m <= start {
@@ -118,27 +220,39 @@ pub fn write_trace(common: &Common, wa: &WindowArgs, format: Format, out: &Path)
     };
     let setup = do_setup(&spec, &scene, method, SetupOptions::default())?;
 
-    let mut result: Option<RunResult> = None;
-    write_atomic(out, |w| {
-        let mut sink = Sink::new(format, w, &signals, &window, spec.clock.period_ns)?;
-        let (_chip, r) = simulate(&spec, &scene, &setup, &mut sink, limit);
-        sink.finish()?;
-        if r.counters.clocks <= start {
-            return Err(NothingTraced(format!(
-                "--cycles {}: the run ended after {} clocks, before the window starts: nothing to trace",
-                window.clocks, r.counters.clocks
-            ))
-            .into());
-        }
-        result = Some(r);
-        Ok(())
-    })
-    .map_err(|e| match e.downcast_ref::<NothingTraced>() {
+    let ctx = Run {
+        spec: &spec,
+        scene: &scene,
+        setup: &setup,
+        limit,
+        window: &window,
+        signals: &signals,
+        gtkw,
+    };
+    let mut done: Option<Traced> = None;
+    let period = spec.clock.period_ns;
+    let written = match output {
+        Output::Text(format) => write_atomic(out, |w| {
+            let sink = Sink::new(format, w, &signals, &window, period)?;
+            let (sink, t) = ctx.run(sink)?;
+            sink.finish()?;
+            done = Some(t);
+            Ok(())
+        }),
+        Output::Fst => write_atomic_file(out, |file| {
+            let w = std::io::BufWriter::new(file);
+            let sink = FstSink::new(w, &signals, &window, period)?;
+            let (sink, t) = ctx.run(sink)?;
+            let file = sink.finish()?.into_inner().map_err(|e| e.into_error())?;
+            done = Some(t);
+            Ok(file)
+        }),
+    };
+    written.map_err(|e| match e.downcast_ref::<NothingTraced>() {
         Some(n) => anyhow!("{n}"),
         None => e,
     })?;
-    let r = result.context("the run did not finish")?;
-
+    let Traced { result: r, span } = done.context("the run did not finish")?;
     let total = r.counters.clocks;
     let end = window.clocks.end.map_or(total, |e| e.min(total));
     let traced = end - start;
@@ -156,11 +270,40 @@ pub fn write_trace(common: &Common, wa: &WindowArgs, format: Format, out: &Path)
     let size = std::fs::metadata(out).map(|m| m.len()).unwrap_or(0);
     println!(
         "traced {traced} clocks ({start}..{end}, {how}), {selected} signals, \
-         scene {}, method {method}: wrote {} ({format}, {} bytes)",
+         scene {}, method {method}: wrote {} ({output}, {} bytes)",
         scene.name,
         out.display(),
         size
     );
+    if gtkw {
+        // The first span, with the two clocks before it and the output stage's and writer's
+        // clocks after it; the window's first clocks when no span started in it.
+        let view = match span {
+            Some(s) => ClockRange {
+                start: s.start.saturating_sub(2).max(start),
+                end: s.end.map(|e| (e + 4).min(end)),
+            },
+            None => ClockRange {
+                start,
+                end: Some(end.min(start + 64)),
+            },
+        };
+        let path = out.with_extension("gtkw");
+        let dump = std::fs::canonicalize(out).unwrap_or_else(|_| out.to_path_buf());
+        let text = gtkw_save_file(&GtkwView {
+            dump: &dump.display().to_string(),
+            signals: &signals,
+            selected: &sel,
+            timescale: VcdTimescale::from_period_ns(spec.clock.period_ns)?,
+            clocks: view,
+        });
+        write_atomic(&path, |w| Ok(w.write_all(text.as_bytes())?))?;
+        println!(
+            "wrote {} (GTKWave save file: {} groups, clocks {view} in view)",
+            path.display(),
+            text.matches("\n-").count() / 2
+        );
+    }
     if r.status.errors != 0 {
         eprintln!("warning: the chip raised {}", r.status.describe());
     }

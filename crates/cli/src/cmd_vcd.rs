@@ -1,22 +1,57 @@
-//! `shadelsi vcd`: run the model on a scene and write a value change dump for GTKWave. The
-//! same run and streaming path as `shadelsi trace` ([`write_trace`]) with the VCD sink: the
-//! time scale comes from the spec's clock period, `chip.clk` rises at each clock, the first
-//! clock of the window is a full `$dumpvars` and later clocks write only the changes.
+//! `shadelsi vcd`: run the model on a scene and write a waveform for GTKWave or Surfer, as a
+//! value change dump (VCD) or as FST (`--format fst` or an `.fst` output: the same signals,
+//! scopes and times, compressed, about a tenth of the size). The same run and checks as
+//! `shadelsi trace` ([`write_trace`]). FST is a format of this command rather than a command
+//! of its own because it is the same waveform: one set of flags, chosen like `trace` chooses
+//! CSV or JSON Lines. With `--gtkw` a GTKWave save file is written beside the waveform.
 
-use crate::cmd_trace::{write_trace, WindowArgs};
+use crate::cmd_trace::{write_trace, Output, WindowArgs};
 use crate::common::Common;
-use anyhow::Result;
+use anyhow::{bail, Result};
 use shadelsi_trace::Format;
+use std::path::Path;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
     #[command(flatten)]
     pub common: Common,
+    /// Waveform format: vcd or fst (default: from the --out extension, .vcd or .fst; else vcd).
+    #[arg(long, value_name = "vcd|fst")]
+    pub format: Option<String>,
+    /// Also write a GTKWave save file beside the waveform (`<out>.gtkw`): the signals grouped
+    /// by the chip's blocks, each in a fitting radix, the first span's clocks in view.
+    #[arg(long)]
+    pub gtkw: bool,
     #[command(flatten)]
     pub window: WindowArgs,
 }
 
+/// The waveform format named by `--format`, else by the extension of `out`.
+fn output(format: Option<&str>, out: Option<&Path>) -> Result<Output> {
+    let ext = out
+        .and_then(|p| p.extension())
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    let name = match (format, ext.as_deref()) {
+        (Some(f), _) => f.to_ascii_lowercase(),
+        (None, Some("fst")) => "fst".to_string(),
+        _ => "vcd".to_string(),
+    };
+    match name.as_str() {
+        "vcd" => Ok(Output::Text(Format::Vcd)),
+        "fst" => Ok(Output::Fst),
+        other => bail!(
+            "--format: unknown waveform format `{other}`: expected vcd or fst; `shadelsi trace` writes CSV or JSON Lines"
+        ),
+    }
+}
+
 pub fn run(a: Args) -> Result<()> {
-    let out = a.common.out_or(format!("{}.vcd", a.common.stem()));
-    write_trace(&a.common, &a.window, Format::Vcd, &out)
+    let format = output(a.format.as_deref(), a.common.out.as_deref())?;
+    let ext = match format {
+        Output::Fst => "fst",
+        _ => "vcd",
+    };
+    let out = a.common.out_or(format!("{}.{ext}", a.common.stem()));
+    write_trace(&a.common, &a.window, format, &out, a.gtkw)
 }

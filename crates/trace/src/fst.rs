@@ -85,12 +85,11 @@ impl<W: Write + Seek> Body<W> {
             self.w.time_change(rise)?;
             self.w.signal_change(self.clk, b"1")?;
             let all = std::mem::take(&mut self.first);
-            for i in 0..n {
-                let v = values[i];
-                if all || v != self.prev[i] {
-                    self.prev[i] = v;
-                    let bits = binary(&mut text, v, self.widths[i]);
-                    self.w.signal_change(self.ids[i], bits)?;
+            let cols = self.prev.iter_mut().zip(&self.ids).zip(&self.widths);
+            for (((prev, &id), &width), &v) in cols.zip(values) {
+                if all || v != *prev {
+                    *prev = v;
+                    self.w.signal_change(id, binary(&mut text, v, width))?;
                 }
             }
             self.w.time_change(rise.saturating_add(tpc / 2))?;

@@ -16,6 +16,9 @@
 //!   period.
 //! - [`FstSink`]: the same waveform as GTKWave's compressed FST format (through the
 //!   `fst-writer` crate), written on a thread of its own to a seekable writer.
+//! - [`gtkw_save_file`]: a GTKWave save file for such a waveform (a group per block of the
+//!   chip, a radix per signal, a clock range in view); [`FirstSpan`] finds the first span's
+//!   clocks for it during the run.
 //!
 //! CSV and JSON Lines hold each value as the integer the register holds: unsigned decimal for
 //! unsigned signals, signed decimal (sign-extended from the signal's width) for signed ones. VCD
@@ -36,6 +39,7 @@ mod csv;
 mod diff;
 mod fields;
 mod fst;
+mod gtkw;
 mod jsonl;
 mod num;
 mod out;
@@ -45,6 +49,9 @@ mod window;
 pub use csv::CsvSink;
 pub use diff::{diff_trace_files, diff_traces, DiffReport, Divergence, LengthMismatch, Side};
 pub use fst::FstSink;
+pub use gtkw::{
+    gtkw_group, gtkw_save_file, gtkw_trace_name, FirstSpan, GtkwView, GTKW_GROUPS,
+};
 pub use jsonl::JsonlSink;
 pub use num::{format_vcd_vector, signed_value};
 pub use vcd::{vcd_id, VcdSink, VcdTimescale};
