@@ -343,6 +343,43 @@ fn vcd_matches_the_csv_trace_at_every_clock() {
 }
 
 #[test]
+fn fst_matches_the_csv_trace_at_every_clock() {
+    let d = tempdir();
+    let csv = trace(d.path(), "trace", "t.csv", &[]);
+    // The format from the extension, and named.
+    let fst = trace(d.path(), "vcd", "t.fst", &[]);
+    assert!(stdout(&shadelsi(
+        d.path(),
+        &[
+            "vcd",
+            "--scene",
+            "triangle",
+            "--method",
+            "kai-cubic",
+            "--format",
+            "fst",
+            "--out",
+            "n.wave"
+        ]
+    ))
+    .contains("(FST, "));
+    assert_eq!(std::fs::read(&fst).unwrap()[0], 0, "an FST header block");
+    check_vcd_against_csv(&fst, &csv);
+    let csv = trace(d.path(), "trace", "f.csv", &["--signals", "span,wr.pix"]);
+    let fst = trace(d.path(), "vcd", "f.fst", &["--signals", "span,wr.pix"]);
+    check_vcd_against_csv(&fst, &csv);
+    let vcd = trace(d.path(), "vcd", "t.vcd", &[]);
+    let (v, f) = (
+        std::fs::metadata(vcd).unwrap().len(),
+        std::fs::metadata(d.path().join("t.fst")).unwrap().len(),
+    );
+    assert!(
+        f * 3 < v,
+        "FST ({f} bytes) is much smaller than VCD ({v} bytes)"
+    );
+}
+
+#[test]
 fn a_windowed_vcd_starts_with_a_full_dumpvars() {
     let d = tempdir();
     let vcd = trace(d.path(), "vcd", "w.vcd", &["--cycles", "100..200"]);
@@ -561,6 +598,17 @@ fn bad_input_exits_2_and_leaves_no_file() {
             "trace",
             vec!["--cycles", "500..", "--max-clocks", "400", "--out", "x.csv"],
             "--max-clocks",
+        ),
+        (
+            "vcd",
+            vec!["--cycles", "1000000..", "--out", "x.fst", "--gtkw"],
+            "before the window starts",
+        ),
+        ("vcd", vec!["--format", "lxt", "--out", "x.fst"], "`lxt`"),
+        (
+            "vcd",
+            vec!["--out", "/nonexistent/dir/x.fst"],
+            "/nonexistent/dir/x.fst",
         ),
     ];
     for (cmd, extra, msg) in cases {

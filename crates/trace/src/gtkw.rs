@@ -87,8 +87,14 @@ pub struct GtkwView<'a> {
     pub clocks: ClockRange,
 }
 
-/// Width of the wave pane the zoom is computed for, in pixels (of the saved window size).
-const WAVE_PIXELS: f64 = 1000.0;
+/// The saved window's size, and the widths of its hierarchy and signal panes, in pixels.
+const WINDOW: (u32, u32) = (1400, 900);
+const SST_WIDTH: u32 = 220;
+const SIGNALS_WIDTH: u32 = 260;
+/// The wave pane of that window in GTKWave 3.3 (what is left of the width, less borders).
+const WAVE_PIXELS: f64 = 840.0;
+/// GTKWave shows `2^-zoom / PIXELS_PER_FRAME` time units a pixel (its `pixelsperframe`).
+const PIXELS_PER_FRAME: f64 = 200.0;
 
 /// The text of the save file: `clk`, then a group per block (in chip order) holding its
 /// signals, the view from the first clock in view over its clocks.
@@ -101,18 +107,17 @@ pub fn gtkw_save_file(v: &GtkwView<'_>) -> String {
         .unwrap_or(v.clocks.start + 64)
         .max(v.clocks.start + 1)
         .saturating_mul(tpc);
-    // GTKWave shows 2^-zoom time units a pixel.
-    let zoom = (WAVE_PIXELS / (end - start) as f64).log2();
+    let zoom = -((end - start) as f64 * PIXELS_PER_FRAME / WAVE_PIXELS).log2();
     let mut t = String::new();
     let _ = writeln!(t, "[*] GTKWave save file written by shadelsi");
     let _ = writeln!(t, "[dumpfile] \"{}\"", v.dump);
     let _ = writeln!(t, "[timestart] {start}");
-    let _ = writeln!(t, "[size] 1400 900");
+    let _ = writeln!(t, "[size] {} {}", WINDOW.0, WINDOW.1);
     let _ = writeln!(t, "[pos] -1 -1");
     let _ = writeln!(t, "*{zoom:.6} {start} -1 -1 -1 -1 -1 -1 -1 -1 -1 -1 -1 -1 -1 -1 -1 -1 -1 -1 -1 -1 -1 -1 -1 -1 -1");
     let _ = writeln!(t, "[treeopen] chip.");
-    let _ = writeln!(t, "[sst_width] 220");
-    let _ = writeln!(t, "[signals_width] 260");
+    let _ = writeln!(t, "[sst_width] {SST_WIDTH}");
+    let _ = writeln!(t, "[signals_width] {SIGNALS_WIDTH}");
     let _ = writeln!(t, "[sst_expanded] 1");
     let _ = writeln!(t, "[sst_vpaned_height] 250");
     let _ = writeln!(t, "@{:x}", TR_BIN | TR_RJUSTIFY);
