@@ -9,7 +9,7 @@ use serde_json::json;
 use shadelsi_hw::{fast_path_build, pixels_per_clock, Chip, Driver, NoProbe};
 use shadelsi_scene::ScreenScene;
 use shadelsi_setup::{Method, SetupOptions};
-use shadelsi_trace::{Format, Sink, Window};
+use shadelsi_trace::{Format, FstSink, Sink, Window};
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -113,10 +113,13 @@ pub fn run(a: Args) -> Result<()> {
     }
     let window_cps = median(win);
     let dir = tempfile::tempdir()?;
-    let traced = |format: Format| -> Result<f64> {
+    // Each traced figure: clocks a second (median) and the file's size.
+    let traced = |format: Option<Format>| -> Result<(f64, u64)> {
         let mut v = Vec::new();
+        let mut size = 0;
         for _ in 0..runs.min(3) {
-            let path = dir.path().join(format!("bench.{}", format.extension()));
+            let ext = format.map_or("fst", |f| f.extension());
+            let path = dir.path().join(format!("bench.{ext}"));
             // Each run writes a new file, as a user's trace does: truncating the last run's
             // file instead makes the kernel write it back during this run.
             if path.exists() {
@@ -125,17 +128,32 @@ pub fn run(a: Args) -> Result<()> {
             let f = std::io::BufWriter::new(std::fs::File::create(&path)?);
             let t0 = Instant::now();
             let chip = Chip::new(&spec, stress.width, stress.height);
-            let mut sink =
-                Sink::for_chip(format, f, &chip, &Window::all()).map_err(|e| anyhow!("{e}"))?;
-            drop(chip);
-            let (_, r) = simulate(&spec, &stress, &s, &mut sink, Some(window_clocks));
-            sink.finish()?;
+            let r = match format {
+                Some(format) => {
+                    let mut sink = Sink::for_chip(format, f, &chip, &Window::all())
+                        .map_err(|e| anyhow!("{e}"))?;
+                    drop(chip);
+                    let (_, r) = simulate(&spec, &stress, &s, &mut sink, Some(window_clocks));
+                    sink.finish()?;
+                    r
+                }
+                None => {
+                    let mut sink =
+                        FstSink::for_chip(f, &chip, &Window::all()).map_err(|e| anyhow!("{e}"))?;
+                    drop(chip);
+                    let (_, r) = simulate(&spec, &stress, &s, &mut sink, Some(window_clocks));
+                    sink.finish()?;
+                    r
+                }
+            };
             v.push(r.counters.clocks as f64 / t0.elapsed().as_secs_f64());
+            size = std::fs::metadata(&path)?.len();
         }
-        Ok(median(v))
+        Ok((median(v), size))
     };
-    let csv_cps = traced(Format::Csv)?;
-    let vcd_cps = traced(Format::Vcd)?;
+    let (csv_cps, csv_bytes) = traced(Some(Format::Csv))?;
+    let (vcd_cps, vcd_bytes) = traced(Some(Format::Vcd))?;
+    let (fst_cps, fst_bytes) = traced(None)?;
 
     // Reference renderer throughput (exact Phong).
     let mut refp = Vec::new();
@@ -202,8 +220,13 @@ pub fn run(a: Args) -> Result<()> {
         "model_window_clocks_per_s": window_cps,
         "csv_trace_clocks_per_s": csv_cps,
         "vcd_clocks_per_s": vcd_cps,
+        "fst_clocks_per_s": fst_cps,
         "csv_slowdown": window_cps / csv_cps,
         "vcd_slowdown": window_cps / vcd_cps,
+        "fst_slowdown": window_cps / fst_cps,
+        "csv_bytes": csv_bytes,
+        "vcd_bytes": vcd_bytes,
+        "fst_bytes": fst_bytes,
         "setup_seconds": setup_med,
         "setup_triangles_per_s": stress.triangle_count() as f64 / setup_med,
         "setup_spans_per_s": s.stats.spans as f64 / setup_med,
@@ -235,8 +258,14 @@ pub fn run(a: Args) -> Result<()> {
         model_new_chip_cps / 1e6,
         fast_path_build()
     );
-    println!("  first {window_clocks} clocks: untraced {:.1} M clocks/s, CSV {:.2} M clocks/s ({:.1}x slower), VCD {:.2} M clocks/s ({:.1}x slower)",
-        window_cps / 1e6, csv_cps / 1e6, window_cps / csv_cps, vcd_cps / 1e6, window_cps / vcd_cps);
+    println!("  first {window_clocks} clocks: untraced {:.1} M clocks/s, CSV {:.2} M clocks/s ({:.1}x slower), VCD {:.2} M clocks/s ({:.1}x slower), FST {:.2} M clocks/s ({:.1}x slower)",
+        window_cps / 1e6, csv_cps / 1e6, window_cps / csv_cps, vcd_cps / 1e6, window_cps / vcd_cps, fst_cps / 1e6, window_cps / fst_cps);
+    println!(
+        "  trace files of those clocks: CSV {:.1} MB, VCD {:.1} MB, FST {:.1} MB",
+        csv_bytes as f64 / 1e6,
+        vcd_bytes as f64 / 1e6,
+        fst_bytes as f64 / 1e6
+    );
     println!("  reference (phong) {:>11.1} M pixels/s", ref_pps / 1e6);
     if !scenes.is_empty() {
         println!(

@@ -1,6 +1,5 @@
 //! Running the model on a scene: setup, the chip, and a progress bar for long runs.
 
-use crate::common::progress;
 use anyhow::{anyhow, Result};
 use shadelsi_hw::{Chip, Driver, NoProbe, Probe, RunResult};
 use shadelsi_scene::ScreenScene;
@@ -29,21 +28,21 @@ pub fn simulate<P: Probe>(
 ) -> (Chip, RunResult) {
     let mut chip = Chip::new(spec, scene.width, scene.height);
     let mut d = Driver::new(&s.words);
-    // A rough clock estimate for the bar: words plus pixels.
-    let est = s.words.len() as u64 + s.stats.pixels * 2;
-    let pb = if est > 50 * SLICE {
-        progress(est, "simulating")
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    // A rough clock estimate for the bar: words plus pixels (or the clock limit). The bar
+    // appears on a terminal once the run has lasted a moment (a traced run is slower).
     let limit = max_clocks.unwrap_or(u64::MAX);
+    let est = (s.words.len() as u64 + s.stats.pixels * 2).min(limit);
+    let what = if P::ENABLED { "tracing" } else { "simulating" };
+    let mut pb = shadelsi_progress::Progress::new(est, what, "clocks");
     let mut done = false;
     while !done && chip.counters().clocks < limit {
-        let n = SLICE.min(limit - chip.counters().clocks);
+        // A traced run steps clock by clock anyway: shorter slices keep its bar moving.
+        let slice = if P::ENABLED { SLICE >> 4 } else { SLICE };
+        let n = slice.min(limit - chip.counters().clocks);
         done = d.run(&mut chip, probe, n);
-        pb.set_position(chip.counters().clocks.min(est));
+        pb.set(chip.counters().clocks);
     }
-    pb.finish_and_clear();
+    pb.finish();
     let r = RunResult {
         counters: *chip.counters(),
         status: *chip.status(),

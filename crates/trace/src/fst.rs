@@ -18,8 +18,11 @@ use std::io::{self, Seek, Write};
 use std::sync::mpsc::{self, Receiver, SyncSender};
 use std::thread::{self, JoinHandle};
 
-/// Bytes of value changes the FST writer holds in memory before it writes a block.
-const FLUSH_AT: usize = 16 << 20;
+/// Bytes of value changes the FST writer holds in memory before it writes a block. The crate
+/// keeps each signal's changes as a linked list through one buffer and walks it to write the
+/// block: a block that stays in the cache is three times faster to write than one of 16 MiB,
+/// and the file is as small (the spot frame: 19.8 MB against 19.7 MB).
+const FLUSH_AT: usize = 512 << 10;
 /// Bytes of values in a batch handed to the writer thread.
 const BATCH_BYTES: usize = 1 << 20;
 /// Batches on their way to the writer thread at most.
@@ -289,7 +292,7 @@ impl<W: Write + Seek + Send + 'static> FstSink<W> {
     }
 
     /// Write a block of the file each time about `bytes` of value changes are held (default
-    /// 16 MiB; the writer's memory grows with it). No effect once clocks are written.
+    /// 512 KiB; the writer's memory grows with it). No effect once clocks are written.
     pub fn with_block_bytes(mut self, bytes: usize) -> FstSink<W> {
         if let Some(body) = self.here.as_mut() {
             body.block = bytes.max(1);
