@@ -3,7 +3,7 @@
 //! file, so memory stays flat however long the run. `shadelsi vcd` shares [`write_trace`].
 
 use crate::common::{write_atomic, Common};
-use crate::sim::{do_setup, simulate};
+use crate::sim::{do_setup, simulate_from};
 use anyhow::{anyhow, bail, Context, Result};
 use shadelsi_hw::{Chip, Probe, RunResult, Signal};
 use shadelsi_scene::ScreenScene;
@@ -154,12 +154,16 @@ impl Run<'_> {
         let (sink, result, span) = if self.gtkw {
             let mut watch = FirstSpan::new(sink, self.signals, start)
                 .context("the chip has no array.active or span.count signal")?;
-            let (_, r) = simulate(self.spec, self.scene, self.setup, &mut watch, self.limit);
+            let (_, r) = simulate_from(
+                self.spec, self.scene, self.setup, &mut watch, start, self.limit,
+            );
             let span = watch.span();
             (watch.inner, r, span)
         } else {
             let mut sink = sink;
-            let (_, r) = simulate(self.spec, self.scene, self.setup, &mut sink, self.limit);
+            let (_, r) = simulate_from(
+                self.spec, self.scene, self.setup, &mut sink, start, self.limit,
+            );
             (sink, r, None)
         };
         if result.counters.clocks <= start {

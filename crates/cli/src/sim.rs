@@ -26,6 +26,20 @@ pub fn simulate<P: Probe>(
     probe: &mut P,
     max_clocks: Option<u64>,
 ) -> (Chip, RunResult) {
+    simulate_from(spec, scene, s, probe, 0, max_clocks)
+}
+
+/// [`simulate`], with the clocks before `from` run untraced (the probe sees none of them): the
+/// fast path up to a trace window's start, which stops at exactly that clock in the same state
+/// as clock-by-clock stepping (`tests/fast_path.rs`).
+pub fn simulate_from<P: Probe>(
+    spec: &Spec,
+    scene: &ScreenScene,
+    s: &Setup,
+    probe: &mut P,
+    from: u64,
+    max_clocks: Option<u64>,
+) -> (Chip, RunResult) {
     let mut chip = Chip::new(spec, scene.width, scene.height);
     let mut d = Driver::new(&s.words);
     // A rough clock estimate for the bar: words plus pixels (or the clock limit). The bar
@@ -38,8 +52,12 @@ pub fn simulate<P: Probe>(
     while !done && chip.counters().clocks < limit {
         // A traced run steps clock by clock anyway: shorter slices keep its bar moving.
         let slice = if P::ENABLED { SLICE >> 4 } else { SLICE };
-        let n = slice.min(limit - chip.counters().clocks);
-        done = d.run(&mut chip, probe, n);
+        let now = chip.counters().clocks;
+        done = if now < from {
+            d.run(&mut chip, &mut NoProbe, SLICE.min(from.min(limit) - now))
+        } else {
+            d.run(&mut chip, probe, slice.min(limit - now))
+        };
         pb.set(chip.counters().clocks);
     }
     pb.finish();

@@ -665,6 +665,22 @@ fn bad_input_exits_2_and_leaves_no_file() {
 }
 
 #[test]
+fn a_window_holds_the_same_values_as_the_whole_trace() {
+    // The clocks before a window run on the untraced fast path: the window's rows must be
+    // those of the whole run, every signal (the first span's clocks, and in the middle of one).
+    let d = tempdir();
+    let (names, full) = parse_csv(&trace(d.path(), "trace", "full.csv", &[]));
+    for (a, b) in [(2065u64, 2100u64), (2077, 2078), (3001, 3500)] {
+        let w = format!("{a}..{b}");
+        let (n, rows) = parse_csv(&trace(d.path(), "trace", "w.csv", &["--cycles", &w]));
+        assert_eq!(n, names);
+        assert_eq!(rows, full[a as usize..b as usize], "window {w}");
+        let fst = trace(d.path(), "vcd", "w.fst", &["--cycles", &w]);
+        assert!(std::fs::metadata(fst).unwrap().len() > 0);
+    }
+}
+
+#[test]
 fn windows_and_limits_bound_the_trace() {
     let d = tempdir();
     let csv = trace(d.path(), "trace", "a.csv", &["--cycles", "..300"]);
