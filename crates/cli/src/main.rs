@@ -59,9 +59,9 @@ enum Cmd {
         after_help = "Examples:\n  shadelsi trace --scene triangle --out t.csv\n  shadelsi trace --out t.jsonl --cycles 1000..2000 --signals array,out.pix\n  shadelsi trace --out t.csv --max-clocks 50000"
     )]
     Trace(cmd_trace::Args),
-    /// Run the model and write a VCD waveform for GTKWave.
+    /// Run the model and write a VCD or FST waveform for GTKWave.
     #[command(
-        after_help = "Examples:\n  shadelsi vcd --scene triangle --out t.vcd        # then: gtkwave t.vcd\n  shadelsi vcd --out w.vcd --cycles 5000..6000"
+        after_help = "Examples:\n  shadelsi vcd --scene triangle --out t.vcd        # then: gtkwave t.vcd\n  shadelsi vcd --out w.vcd --cycles 5000..6000\n  shadelsi vcd --out t.fst --gtkw                   # then: gtkwave t.fst t.gtkw"
     )]
     Vcd(cmd_vcd::Args),
     /// Compare the model's image with the float reference (exit 1 when over the bound).
