@@ -283,10 +283,15 @@ pub fn write_trace(
         // The first span, with the two clocks before it and the output stage's and writer's
         // clocks after it; the window's first clocks when no span started in it.
         let view = match span {
-            Some(s) => ClockRange {
-                start: s.start.saturating_sub(2).max(start),
-                end: s.end.map(|e| (e + 4).min(end)),
-            },
+            // At least 16 clocks, so that a one-pixel span shows its neighbours.
+            Some(s) => {
+                let from = s.start.saturating_sub(2).max(start);
+                let to = s.end.map_or(end, |e| (e + 4).max(from + 16));
+                ClockRange {
+                    start: from,
+                    end: Some(to.min(end)),
+                }
+            }
             None => ClockRange {
                 start,
                 end: Some(end.min(start + 64)),

@@ -94,10 +94,19 @@ const TR_GRP_END: u32 = 0x100_0000;
 
 #[test]
 fn the_saved_view_loads_in_gtkwave_with_the_blocks_as_groups() {
+    check_view("t.fst");
+}
+
+#[test]
+fn the_saved_view_loads_in_gtkwave_with_a_vcd_too() {
+    check_view("t.vcd");
+}
+
+fn check_view(dump: &str) {
     let d = tempfile::tempdir().unwrap();
     let out = shadelsi(
         d.path(),
-        &["vcd", "--scene", "triangle", "--out", "t.fst", "--gtkw"],
+        &["vcd", "--scene", "triangle", "--out", dump, "--gtkw"],
     );
     assert!(out.contains("wrote t.gtkw"), "{out}");
     // The view's clocks, as the command reports them.
@@ -112,7 +121,7 @@ fn the_saved_view_loads_in_gtkwave_with_the_blocks_as_groups() {
         view[0] > 0 && view[1] > view[0] + 8,
         "the first span's clocks: {view:?}"
     );
-    let ((start, end), traces) = gtkwave_view(d.path(), "t.fst", "t.gtkw");
+    let ((start, end), traces) = gtkwave_view(d.path(), dump, "t.gtkw");
     assert_eq!(start, view[0] * 100, "the view starts at the first span");
     // The zoom shows those clocks (to a few percent: the pane's width is GTKWave's).
     let want = (view[1] - view[0]) * 100;
