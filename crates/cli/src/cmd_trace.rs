@@ -66,16 +66,20 @@ impl std::error::Error for NothingTraced {}
 
 pub fn run(a: Args) -> Result<()> {
     let out = a.common.out_or(format!("{}.csv", a.common.stem()));
+    let fst = out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("fst"));
     let format = match &a.format {
+        _ if fst => Format::Vcd,
         Some(f) => match f.parse::<Format>() {
             Ok(f) if f != Format::Vcd => f,
-            _ => bail!("--format: unknown trace format `{f}`: expected csv or jsonl (or ndjson); `shadelsi vcd` writes VCD"),
+            _ => bail!("--format: unknown trace format `{f}`: expected csv or jsonl (or ndjson); `shadelsi vcd` writes VCD and FST"),
         },
         None => Format::from_path(&out).map_err(|e| anyhow!("{e}; or name one with --format"))?,
     };
-    if format == Format::Vcd {
+    if format == Format::Vcd || fst {
         bail!(
-            "{}: `shadelsi trace` writes CSV or JSON Lines; use `shadelsi vcd` for a VCD waveform",
+            "{}: `shadelsi trace` writes CSV or JSON Lines; use `shadelsi vcd` for a VCD or FST waveform",
             out.display()
         );
     }

@@ -582,6 +582,7 @@ fn bad_input_exits_2_and_leaves_no_file() {
         ),
         ("trace", vec!["--out", "x.txt"], "extension"),
         ("trace", vec!["--out", "x.vcd"], "shadelsi vcd"),
+        ("trace", vec!["--out", "x.fst"], "VCD or FST waveform"),
         ("trace", vec!["--format", "xml", "--out", "x.csv"], "`xml`"),
         // Found only once the run is over: the temporary file must go.
         (
