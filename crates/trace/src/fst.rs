@@ -105,9 +105,10 @@ impl<W: Write + Seek> Body<W> {
     /// The final time (the end of the last clock) and the file's header.
     fn finish(mut self) -> io::Result<W> {
         let end = self.last.map_or(self.start, |c| c.saturating_add(1));
-        self.w
-            .time_change(end.saturating_mul(self.ticks_per_clock))
-            .map_err(fst_err)?;
+        // A file with no time step does not read back: a dump of no clock at time 0 ends one
+        // tick later, every value unknown.
+        let end = end.saturating_mul(self.ticks_per_clock).max(1);
+        self.w.time_change(end).map_err(fst_err)?;
         let mut w = self.w.finish().map_err(fst_err)?;
         w.flush()?;
         Ok(w)

@@ -167,3 +167,17 @@ fn the_sink_stops_at_the_first_write_error() {
     };
     assert!(e.contains("disk full"), "{e}");
 }
+
+#[test]
+fn empty_windows_still_make_a_valid_file() {
+    for w in ["100000..", "0..1"] {
+        let w = Window::all().with_clocks(w).unwrap();
+        let bytes = fst(&w);
+        let wave = read(&bytes);
+        assert_eq!(wave.hierarchy().iter_vars().count(), signals().len() + 1);
+    }
+    // No clock at all: the sink finished before the run.
+    let sink = FstSink::for_chip(Cursor::new(Vec::new()), &chip(), &Window::all()).unwrap();
+    let bytes = sink.finish().unwrap().into_inner();
+    read(&bytes);
+}
