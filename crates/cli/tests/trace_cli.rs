@@ -343,6 +343,43 @@ fn vcd_matches_the_csv_trace_at_every_clock() {
 }
 
 #[test]
+fn fst_matches_the_csv_trace_at_every_clock() {
+    let d = tempdir();
+    let csv = trace(d.path(), "trace", "t.csv", &[]);
+    // The format from the extension, and named.
+    let fst = trace(d.path(), "vcd", "t.fst", &[]);
+    assert!(stdout(&shadelsi(
+        d.path(),
+        &[
+            "vcd",
+            "--scene",
+            "triangle",
+            "--method",
+            "kai-cubic",
+            "--format",
+            "fst",
+            "--out",
+            "n.wave"
+        ]
+    ))
+    .contains("(FST, "));
+    assert_eq!(std::fs::read(&fst).unwrap()[0], 0, "an FST header block");
+    check_vcd_against_csv(&fst, &csv);
+    let csv = trace(d.path(), "trace", "f.csv", &["--signals", "span,wr.pix"]);
+    let fst = trace(d.path(), "vcd", "f.fst", &["--signals", "span,wr.pix"]);
+    check_vcd_against_csv(&fst, &csv);
+    let vcd = trace(d.path(), "vcd", "t.vcd", &[]);
+    let (v, f) = (
+        std::fs::metadata(vcd).unwrap().len(),
+        std::fs::metadata(d.path().join("t.fst")).unwrap().len(),
+    );
+    assert!(
+        f * 3 < v,
+        "FST ({f} bytes) is much smaller than VCD ({v} bytes)"
+    );
+}
+
+#[test]
 fn a_windowed_vcd_starts_with_a_full_dumpvars() {
     let d = tempdir();
     let vcd = trace(d.path(), "vcd", "w.vcd", &["--cycles", "100..200"]);
@@ -545,6 +582,7 @@ fn bad_input_exits_2_and_leaves_no_file() {
         ),
         ("trace", vec!["--out", "x.txt"], "extension"),
         ("trace", vec!["--out", "x.vcd"], "shadelsi vcd"),
+        ("trace", vec!["--out", "x.fst"], "VCD or FST waveform"),
         ("trace", vec!["--format", "xml", "--out", "x.csv"], "`xml`"),
         // Found only once the run is over: the temporary file must go.
         (
@@ -561,6 +599,17 @@ fn bad_input_exits_2_and_leaves_no_file() {
             "trace",
             vec!["--cycles", "500..", "--max-clocks", "400", "--out", "x.csv"],
             "--max-clocks",
+        ),
+        (
+            "vcd",
+            vec!["--cycles", "1000000..", "--out", "x.fst", "--gtkw"],
+            "before the window starts",
+        ),
+        ("vcd", vec!["--format", "lxt", "--out", "x.fst"], "`lxt`"),
+        (
+            "vcd",
+            vec!["--out", "/nonexistent/dir/x.fst"],
+            "/nonexistent/dir/x.fst",
         ),
     ];
     for (cmd, extra, msg) in cases {
@@ -613,6 +662,22 @@ fn bad_input_exits_2_and_leaves_no_file() {
             text(&o)
         );
         assert_eq!(listing(dir), ["keep.txt"]);
+    }
+}
+
+#[test]
+fn a_window_holds_the_same_values_as_the_whole_trace() {
+    // The clocks before a window run on the untraced fast path: the window's rows must be
+    // those of the whole run, every signal (the first span's clocks, and in the middle of one).
+    let d = tempdir();
+    let (names, full) = parse_csv(&trace(d.path(), "trace", "full.csv", &[]));
+    for (a, b) in [(2065u64, 2100u64), (2077, 2078), (3001, 3500)] {
+        let w = format!("{a}..{b}");
+        let (n, rows) = parse_csv(&trace(d.path(), "trace", "w.csv", &["--cycles", &w]));
+        assert_eq!(n, names);
+        assert_eq!(rows, full[a as usize..b as usize], "window {w}");
+        let fst = trace(d.path(), "vcd", "w.fst", &["--cycles", &w]);
+        assert!(std::fs::metadata(fst).unwrap().len() > 0);
     }
 }
 
