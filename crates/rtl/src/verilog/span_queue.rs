@@ -1,0 +1,63 @@
+//! The span queue: SQ banks between the decoder's pending bank and the array's active bank; a
+//! complete span enters at the tail, the array takes the head. The model's counterpart is
+//! `crates/hw/src/span_queue.rs`.
+
+use super::{lit, targets};
+use crate::params::{Params, Target};
+use std::fmt::Write;
+
+/// The queue's storage and pointers.
+pub(super) fn queue(w: &mut String, p: &Params) {
+    let targets = targets();
+    let used = |t: Target| p.loaded(t);
+    writeln!(
+        w,
+        "
+  // Span queue: a SPAN whose last word is taken (count 1 .. max_span) enters at the tail,
+  // with the value that word loads; the array takes the head on the edge where it frees up.
+  wire span_ok = (pend_count != {{COUNT_W{{1'b0}}}}) & (pend_count <= MAX_SPAN);
+  wire q_push = do_data & f_span_end & span_ok;
+  wire q_pop;"
+    )
+    .unwrap();
+    let bank_fields: Vec<(String, String)> = {
+        let mut v: Vec<(String, String)> = ["mode", "ambient", "x", "y"]
+            .iter()
+            .map(|f| (f.to_string(), format!("pend_{f}")))
+            .collect();
+        for &t in &targets {
+            let id = t.ident();
+            let e = if used(t) {
+                format!("(do_data & f_{id}) ? ld_{id} : pend_{id}")
+            } else {
+                format!("pend_{id}")
+            };
+            v.push((id, e));
+        }
+        v
+    };
+    writeln!(w, "  always @(posedge clk) begin\n    if (q_push) begin").unwrap();
+    for (id, e) in &bank_fields {
+        writeln!(w, "      q_{id}[q_tail] <= {e};").unwrap();
+    }
+    writeln!(w, "    end\n  end").unwrap();
+    writeln!(
+        w,
+        "  always @(posedge clk) begin
+    if (rst) begin
+      q_len <= {{SQ_W{{1'b0}}}};
+      q_head <= {{SQ_AW{{1'b0}}}};
+      q_tail <= {{SQ_AW{{1'b0}}}};
+    end else begin
+      if (q_push) q_tail <= (q_tail == {last}) ? {{SQ_AW{{1'b0}}}} : q_tail + {one};
+      if (q_pop) q_head <= (q_head == {last}) ? {{SQ_AW{{1'b0}}}} : q_head + {one};
+      if (q_push & ~q_pop) q_len <= q_len + {one_l};
+      if (q_pop & ~q_push) q_len <= q_len - {one_l};
+    end
+  end",
+        last = lit(p.sq_aw, u64::from(p.sq - 1)),
+        one = lit(p.sq_aw, 1),
+        one_l = lit(p.sq_w, 1),
+    )
+    .unwrap();
+}
