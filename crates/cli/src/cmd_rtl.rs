@@ -1,11 +1,12 @@
 //! `shadelsi rtl`: write the synthesizable Verilog-2005 of the chip, generated from the
 //! hw-spec, with the co-simulation harnesses (a Verilator C++ main and an Icarus testbench).
 //! `--lint` runs `verilator --lint-only -Wall` on it, `--synth` runs yosys and prints the cell
-//! count. docs/rtl.md describes the design.
+//! count; both work with a relative or an absolute `--out` ([`shadelsi_rtl::write_and_check`]).
+//! docs/rtl.md describes the design.
 
 use crate::common::load_spec;
 use anyhow::{anyhow, Result};
-use shadelsi_rtl::{generate, lint, spec_for_mode, synth, FileKind};
+use shadelsi_rtl::{write_and_check, FileKind};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -28,17 +29,14 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let mut spec = load_spec(a.spec.as_deref())?;
-    if let Some(m) = &a.mode {
-        spec = spec_for_mode(&spec, m).map_err(|e| anyhow!("--mode: {e}"))?;
-    }
-    let rtl = generate(&spec).map_err(|e| anyhow!("{e}"))?;
-    rtl.write(&a.out).map_err(|e| anyhow!("{e}"))?;
-    let list = |k: &[FileKind]| rtl.names(k).join(", ");
+    let spec = load_spec(a.spec.as_deref())?;
+    let c = write_and_check(&spec, a.mode.as_deref(), &a.out, a.lint, a.synth)
+        .map_err(|e| anyhow!("{e}"))?;
+    let list = |k: &[FileKind]| c.rtl.names(k).join(", ");
     println!(
         "wrote {} (spec {}{}): RTL {}; simulation {}; harnesses {}",
         a.out.display(),
-        spec.name,
+        c.spec.name,
         a.mode
             .as_ref()
             .map(|m| format!(", mode {m} only"))
@@ -47,26 +45,21 @@ pub fn run(a: Args) -> Result<()> {
         list(&[FileKind::Sim]),
         list(&[FileKind::VerilatorMain, FileKind::IcarusTb]),
     );
-    if a.lint {
-        for cmd in lint(&rtl, &a.out).map_err(|e| anyhow!("{e}"))? {
-            println!("lint clean: {cmd}");
-        }
+    for cmd in &c.lint {
+        println!("lint clean: {cmd}");
     }
-    if a.synth {
-        for macro_table in [true, false] {
-            let r = synth(&a.out, macro_table).map_err(|e| anyhow!("{e}"))?;
-            println!(
-                "yosys synth -flatten -top {}: {} cells ({} flip-flops){}",
-                shadelsi_rtl::TOP,
-                r.cells,
-                r.flops(),
-                if macro_table {
-                    ", power table as a RAM macro"
-                } else {
-                    ", power table as flip-flops"
-                }
-            );
-        }
+    for (macro_table, r) in &c.synth {
+        println!(
+            "yosys synth -flatten -top {}: {} cells ({} flip-flops){}",
+            shadelsi_rtl::TOP,
+            r.cells,
+            r.flops(),
+            if *macro_table {
+                ", power table as a RAM macro"
+            } else {
+                ", power table as flip-flops"
+            }
+        );
     }
     Ok(())
 }

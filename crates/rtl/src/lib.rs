@@ -184,3 +184,48 @@ pub fn spec_for_mode(spec: &Spec, mode: &str) -> Result<Spec, RtlError> {
         .map_err(|e| RtlError::Other(e.to_string()))?;
     Ok(s)
 }
+
+/// What [`write_and_check`] did: the spec the RTL was generated from, the RTL, the lint
+/// commands that ran clean, and the synthesis reports (power table as a RAM macro, then as
+/// flip-flops).
+#[derive(Debug, Clone)]
+pub struct Checked {
+    pub spec: Spec,
+    pub rtl: Rtl,
+    pub lint: Vec<String>,
+    pub synth: Vec<(bool, SynthReport)>,
+}
+
+/// The `rtl` command: generate the RTL of `spec` (or of a chip with only `mode`), write it
+/// into `dir`, and lint and/or synthesize it there. `dir` may be relative or absolute.
+pub fn write_and_check(
+    spec: &Spec,
+    mode: Option<&str>,
+    dir: &Path,
+    lint: bool,
+    synth: bool,
+) -> Result<Checked, RtlError> {
+    let spec = match mode {
+        Some(m) => spec_for_mode(spec, m)?,
+        None => spec.clone(),
+    };
+    let rtl = generate(&spec)?;
+    rtl.write(dir)?;
+    let lint = if lint {
+        tools::lint(&rtl, dir)?
+    } else {
+        Vec::new()
+    };
+    let mut reports = Vec::new();
+    if synth {
+        for macro_table in [true, false] {
+            reports.push((macro_table, tools::synth(dir, macro_table)?));
+        }
+    }
+    Ok(Checked {
+        spec,
+        rtl,
+        lint,
+        synth: reports,
+    })
+}

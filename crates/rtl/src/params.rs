@@ -127,28 +127,13 @@ pub struct Params {
 
 impl Params {
     pub fn new(spec: &Spec) -> Result<Params, RtlError> {
+        check_sizes(spec)?;
         let bad = |m: String| Err(RtlError::Unsupported(m));
         let modes = spec.modes();
         let bus_w = spec.bus.width;
         let fifo_depth = spec.bus.fifo_depth;
-        if fifo_depth < 2 {
-            return bad(format!(
-                "bus.fifo_depth {fifo_depth}: the RTL FIFO needs at least 2 words"
-            ));
-        }
-        if spec.output.table_addr_bits < 2 {
-            return bad(format!(
-                "output.table_addr_bits {}: the RTL's even/odd-banked power table needs at least 2",
-                spec.output.table_addr_bits
-            ));
-        }
         let fifo_aw = bits_for(u64::from(fifo_depth - 1));
         let sq = spec.timing.span_queue;
-        if sq < 2 {
-            return bad(format!(
-                "timing.span_queue {sq}: the RTL span queue needs at least 2 entries"
-            ));
-        }
         let level_w = spec.fifo_level_bits();
         let tail_w = fifo_aw.max(level_w) + 1;
         let coord_w = spec.frame.coord_bits;
@@ -191,61 +176,8 @@ impl Params {
         }
         let sum_w = o.sum_width() + 1;
         let table_shift = o.frac - o.table_frac;
-        // Load shapes, per target.
-        let shape = |l: shadelsi_spec::Load| LoadShape {
-            bits: l.carried.width,
-            shift: l.shift,
-            words: spec.words_for(l.carried.width),
-        };
-        let mut loads = vec![
-            (
-                Target::Count,
-                LoadShape {
-                    bits: spec.frame.count_bits,
-                    shift: 0,
-                    words: 1,
-                },
-            ),
-            (Target::Z, shape(spec.load_z())),
-            (Target::Dz, shape(spec.load_dz())),
-        ];
-        for i in 0..NREGS {
-            loads.push((Target::Reg(i), shape(spec.load_of(RegId::from_flat(i)))));
-        }
-        let shape_of = |t: Target| loads.iter().find(|(x, _)| *x == t).unwrap().1;
-        let fields = |out: &mut Vec<Field>, t: Target| {
-            let n = shape_of(t).words;
-            for k in 0..n {
-                out.push(Field {
-                    target: t,
-                    word: k,
-                    last: k + 1 == n,
-                });
-            }
-        };
-        let mut span_sched = Vec::new();
-        let mut tri_sched = Vec::new();
-        for m in &modes {
-            let mut s = vec![Field {
-                target: Target::Count,
-                word: 0,
-                last: true,
-            }];
-            fields(&mut s, Target::Z);
-            for r in &m.span_regs {
-                fields(&mut s, Target::Reg(r.flat()));
-            }
-            if s.last().map(|f| f.target) == Some(Target::Count) {
-                return bad("a SPAN must end with a value after its count".into());
-            }
-            span_sched.push((m.code, s));
-            let mut t = Vec::new();
-            fields(&mut t, Target::Dz);
-            for r in &m.tri_regs {
-                fields(&mut t, Target::Reg(r.flat()));
-            }
-            tri_sched.push((m.code, t));
-        }
+        let loads = load_shapes(spec);
+        let (span_sched, tri_sched) = schedules(&modes, &loads)?;
         let left_w = words_left_bits(spec);
         let longest = span_sched
             .iter()
@@ -258,14 +190,7 @@ impl Params {
         }
         let acc_slots = loads.iter().map(|(_, l)| l.words).max().unwrap_or(1) - 1;
         let adders = spec.timing.adders as usize;
-        let mut adder_w = vec![0u32; adders];
-        for m in &modes {
-            for p in &m.phases {
-                for (a, (d, s)) in p.iter().enumerate() {
-                    adder_w[a] = adder_w[a].max(reg_w[d.flat()]).max(reg_w[s.flat()]);
-                }
-            }
-        }
+        let adder_w = adder_widths(&modes, &reg_w, adders);
         let flag_bit = |f: u32| f.trailing_zeros();
         let p = Params {
             spec_name: spec.name.clone(),
@@ -389,4 +314,113 @@ impl Params {
             },
         })
     }
+}
+
+/// The shape of each target's load: bits carried, zero bits below them, bus words.
+fn load_shapes(spec: &Spec) -> Vec<(Target, LoadShape)> {
+    let shape = |l: shadelsi_spec::Load| LoadShape {
+        bits: l.carried.width,
+        shift: l.shift,
+        words: spec.words_for(l.carried.width),
+    };
+    let mut loads = vec![
+        (
+            Target::Count,
+            LoadShape {
+                bits: spec.frame.count_bits,
+                shift: 0,
+                words: 1,
+            },
+        ),
+        (Target::Z, shape(spec.load_z())),
+        (Target::Dz, shape(spec.load_dz())),
+    ];
+    for i in 0..NREGS {
+        loads.push((Target::Reg(i), shape(spec.load_of(RegId::from_flat(i)))));
+    }
+    loads
+}
+
+/// A mode code and the fields its command's data words load, in order.
+type Schedule = Vec<(u32, Vec<Field>)>;
+
+/// Each mode's SPAN and TRI schedules: the data words in order, each the word of a field.
+fn schedules(
+    modes: &[Mode],
+    loads: &[(Target, LoadShape)],
+) -> Result<(Schedule, Schedule), RtlError> {
+    let shape_of = |t: Target| loads.iter().find(|(x, _)| *x == t).unwrap().1;
+    let fields = |out: &mut Vec<Field>, t: Target| {
+        let n = shape_of(t).words;
+        for k in 0..n {
+            out.push(Field {
+                target: t,
+                word: k,
+                last: k + 1 == n,
+            });
+        }
+    };
+    let mut span_sched = Vec::new();
+    let mut tri_sched = Vec::new();
+    for m in modes {
+        let mut s = vec![Field {
+            target: Target::Count,
+            word: 0,
+            last: true,
+        }];
+        fields(&mut s, Target::Z);
+        for r in &m.span_regs {
+            fields(&mut s, Target::Reg(r.flat()));
+        }
+        if s.last().map(|f| f.target) == Some(Target::Count) {
+            return Err(RtlError::Unsupported(
+                "a SPAN must end with a value after its count".into(),
+            ));
+        }
+        span_sched.push((m.code, s));
+        let mut t = Vec::new();
+        fields(&mut t, Target::Dz);
+        for r in &m.tri_regs {
+            fields(&mut t, Target::Reg(r.flat()));
+        }
+        tri_sched.push((m.code, t));
+    }
+    Ok((span_sched, tri_sched))
+}
+
+/// Each adder's width: the widest register it adds in any mode and phase.
+fn adder_widths(modes: &[Mode], reg_w: &[u32; NREGS], adders: usize) -> Vec<u32> {
+    let mut adder_w = vec![0u32; adders];
+    for m in modes {
+        for p in &m.phases {
+            for (a, (d, s)) in p.iter().enumerate() {
+                adder_w[a] = adder_w[a].max(reg_w[d.flat()]).max(reg_w[s.flat()]);
+            }
+        }
+    }
+    adder_w
+}
+
+/// The sizes the RTL's structures need: a FIFO of 2 words, a banked table, a queue of 2.
+fn check_sizes(spec: &Spec) -> Result<(), RtlError> {
+    let bad = |m: String| Err(RtlError::Unsupported(m));
+    let fifo_depth = spec.bus.fifo_depth;
+    let sq = spec.timing.span_queue;
+    if fifo_depth < 2 {
+        return bad(format!(
+            "bus.fifo_depth {fifo_depth}: the RTL FIFO needs at least 2 words"
+        ));
+    }
+    if spec.output.table_addr_bits < 2 {
+        return bad(format!(
+            "output.table_addr_bits {}: the RTL's even/odd-banked power table needs at least 2",
+            spec.output.table_addr_bits
+        ));
+    }
+    if sq < 2 {
+        return bad(format!(
+            "timing.span_queue {sq}: the RTL span queue needs at least 2 entries"
+        ));
+    }
+    Ok(())
 }

@@ -64,6 +64,12 @@ fn tail(s: &str, lines: usize) -> String {
     v[v.len().saturating_sub(lines)..].join("\n")
 }
 
+/// `dir` as an absolute path. The tools run with `dir` as their working directory, so a path
+/// handed to them must not be relative to the caller's (`rtl --out rtl --synth`).
+fn absolute(dir: &Path) -> Result<PathBuf, RtlError> {
+    std::path::absolute(dir).map_err(|e| RtlError::io(dir, e))
+}
+
 fn paths(dir: &Path, names: &[String]) -> Vec<PathBuf> {
     names.iter().map(|n| dir.join(n)).collect()
 }
@@ -73,6 +79,7 @@ fn paths(dir: &Path, names: &[String]) -> Vec<PathBuf> {
 /// error holds any warning.
 pub fn lint(rtl: &Rtl, dir: &Path) -> Result<Vec<String>, RtlError> {
     require(&["verilator"], "lint")?;
+    let dir = &absolute(dir)?;
     let synth = rtl.names(&[FileKind::Synth]);
     let sim = rtl.names(&[FileKind::Synth, FileKind::Sim]);
     let mut done = Vec::new();
@@ -137,6 +144,7 @@ impl SynthReport {
 /// [`synth_script`].
 pub fn synth(dir: &Path, table_macro: bool) -> Result<SynthReport, RtlError> {
     require(&["yosys"], "synthesis")?;
+    let dir = &absolute(dir)?;
     let script = dir.join(if table_macro {
         "synth_table_macro.ys"
     } else {
@@ -265,6 +273,7 @@ impl VerilatorBuild {
         opts: VerilatorOptions,
     ) -> Result<VerilatorBuild, RtlError> {
         require(&["verilator", "make"], "the Verilator co-simulation")?;
+        let dir = &absolute(dir)?;
         let mut files = rtl.names(&[FileKind::Synth, FileKind::Sim]);
         files.extend(rtl.names(&[FileKind::VerilatorMain]));
         let mut c = Command::new("verilator");
@@ -350,6 +359,7 @@ impl IverilogBuild {
         fb_depth: u64,
     ) -> Result<IverilogBuild, RtlError> {
         require(&["iverilog", "vvp"], "the Icarus Verilog co-simulation")?;
+        let dir = &absolute(dir)?;
         let mut files = rtl.names(&[FileKind::Synth, FileKind::Sim]);
         files.extend(rtl.names(&[FileKind::IcarusTb]));
         let vvp = dir.join(format!("{name}.vvp"));
