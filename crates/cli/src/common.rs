@@ -45,12 +45,9 @@ impl Common {
     pub fn spec(&self) -> Result<Spec> {
         load_spec(self.spec.as_deref())
     }
+    /// The scene, its frame size checked against `--spec` (the built-in spec without it).
     pub fn scene(&self) -> Result<ScreenScene> {
-        let s = shadelsi_scene::resolve(&self.scene).map_err(|e| anyhow!("{e}"))?;
-        for w in &s.warnings {
-            eprintln!("warning: {}: {w}", self.scene);
-        }
-        Ok(s)
+        load_scene(&self.scene, &self.spec()?)
     }
     pub fn method(&self) -> Result<Method> {
         parse_method(&self.method)
@@ -67,6 +64,16 @@ impl Common {
             .unwrap_or_else(|| self.scene.clone());
         format!("{scene}-{}", self.method)
     }
+}
+
+/// A built-in scene or a scene file, checked against `spec`; its warnings go to stderr.
+pub fn load_scene(name: &str, spec: &Spec) -> Result<ScreenScene> {
+    let limits = shadelsi_scene::Limits::from_spec(spec);
+    let s = shadelsi_scene::resolve_for(name, &limits).map_err(|e| anyhow!("{e}"))?;
+    for w in &s.warnings {
+        eprintln!("warning: {name}: {w}");
+    }
+    Ok(s)
 }
 
 pub fn load_spec(path: Option<&Path>) -> Result<Spec> {

@@ -3,7 +3,6 @@
 
 use std::collections::BTreeMap;
 use std::path::Path;
-use std::sync::OnceLock;
 
 use crate::camera::{Camera, Projection};
 use crate::error::SceneError;
@@ -15,15 +14,10 @@ use crate::math::{normalize, V3};
 use crate::shapes::{self, WorldMesh};
 use crate::{halfway, Material, ScreenMesh, ScreenScene};
 
-/// Width of the chip's screen coordinates, from the built-in hw-spec (`frame.coord_bits`).
-pub fn coord_bits() -> u32 {
-    static BITS: OnceLock<u32> = OnceLock::new();
-    *BITS.get_or_init(|| shadelsi_spec::Spec::builtin().frame.coord_bits.clamp(1, 31))
-}
-
-/// Largest frame side, `2^coord_bits - 1` (4095 for 12-bit screen coordinates).
+/// Largest frame side of the built-in hw-spec, `2^coord_bits - 1` (4095 for 12-bit screen
+/// coordinates); for [`crate::stress_scene`], which is made for the built-in chip.
 pub fn max_frame_side() -> u32 {
-    (1u32 << coord_bits()) - 1
+    crate::Limits::builtin().max_side()
 }
 /// Most triangles one procedural mesh may have.
 pub const MAX_MESH_TRIANGLES: u64 = 1 << 22;
@@ -225,17 +219,18 @@ pub(crate) fn build(
     file: &str,
     base_dir: &Path,
     default_name: &str,
+    limits: &crate::Limits,
 ) -> Result<ScreenScene, SceneError> {
     let cx = Ctx { file };
-    let max = max_frame_side();
+    let max = limits.max_side();
     for (field, v) in [("width", sf.width), ("height", sf.height)] {
         if !(1..=max).contains(&v) {
             return Err(cx.err(
                 field,
                 format!(
                     "{v} is out of range: must be 1..={max} (the chip's screen coordinates are \
-                     {} bits)",
-                    coord_bits()
+                     {} bits, frame.coord_bits of the hw-spec)",
+                    limits.coord_bits
                 ),
             ));
         }

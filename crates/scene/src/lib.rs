@@ -18,7 +18,13 @@
 //! dropped, not clipped; both are reported in [`ScreenScene::warnings`]. Front faces of camera
 //! meshes appear counter-clockwise on screen (negative signed area with y down).
 //!
-//! This crate must not depend on the raster, setup, hw, reference, trace or CLI crates.
+//! The frame size is checked against the chip it is for: the `_for` functions ([`load_for`],
+//! [`parse_for`], [`resolve_for`], [`builtin_for`]) take the [`Limits`] of the spec in use
+//! (`Limits::from_spec`); [`load`], [`parse`], [`resolve`] and [`builtin`] are the same for
+//! the built-in hw-spec.
+//!
+//! This crate must not depend on the raster, setup, hw, reference, trace or CLI crates; of
+//! the spec it reads only what [`Limits`] holds.
 
 use std::path::Path;
 
@@ -34,7 +40,7 @@ mod obj;
 mod shapes;
 mod stress;
 
-pub use build::{coord_bits, default_material, max_frame_side, MAX_MESH_TRIANGLES};
+pub use build::{default_material, max_frame_side, MAX_MESH_TRIANGLES};
 pub use error::SceneError;
 use math::{add, normalize};
 pub use stress::stress_scene;
@@ -109,6 +115,31 @@ pub fn halfway(light: [f64; 3]) -> [f64; 3] {
     normalize(add(light, [0.0, 0.0, 1.0])).unwrap_or([0.0, 0.0, 1.0])
 }
 
+/// What a scene is checked against: the screen coordinates of the chip it is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Limits {
+    /// `frame.coord_bits` of the hw-spec: a frame side is at most `2^coord_bits - 1`.
+    pub coord_bits: u32,
+}
+
+impl Limits {
+    /// The limits of `spec`.
+    pub fn from_spec(spec: &shadelsi_spec::Spec) -> Limits {
+        Limits {
+            coord_bits: spec.frame.coord_bits.clamp(1, 31),
+        }
+    }
+    /// The limits of the built-in hw-spec.
+    pub fn builtin() -> Limits {
+        static L: std::sync::OnceLock<Limits> = std::sync::OnceLock::new();
+        *L.get_or_init(|| Limits::from_spec(&shadelsi_spec::Spec::builtin()))
+    }
+    /// Largest frame side, `2^coord_bits - 1`.
+    pub fn max_side(&self) -> u32 {
+        (1u32 << self.coord_bits) - 1
+    }
+}
+
 /// The scene used when none is named.
 pub const DEFAULT_SCENE: &str = "default";
 
@@ -156,14 +187,26 @@ pub fn builtin_json(name: &str) -> Option<&'static str> {
     BUILTINS.iter().find(|b| b.0 == name).map(|b| b.2)
 }
 
-/// A built-in scene by name, parsed from its JSON text by [`parse`].
+/// A built-in scene by name, parsed from its JSON text by [`parse`], for the built-in spec.
 pub fn builtin(name: &str) -> Option<ScreenScene> {
-    let text = builtin_json(name)?;
-    parse(text, &format!("scenes/{name}.json"), Path::new(".")).ok()
+    builtin_for(name, &Limits::builtin())
 }
 
-/// Load a scene file. OBJ paths in it are relative to the file's directory.
+/// A built-in scene by name, checked against `limits`.
+pub fn builtin_for(name: &str, limits: &Limits) -> Option<ScreenScene> {
+    let text = builtin_json(name)?;
+    parse_for(text, &format!("scenes/{name}.json"), Path::new("."), limits).ok()
+}
+
+/// Load a scene file for the built-in spec. OBJ paths in it are relative to the file's
+/// directory.
 pub fn load(path: &Path) -> Result<ScreenScene, SceneError> {
+    load_for(path, &Limits::builtin())
+}
+
+/// Load a scene file, checked against `limits`. OBJ paths in it are relative to the file's
+/// directory.
+pub fn load_for(path: &Path, limits: &Limits) -> Result<ScreenScene, SceneError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
         file: file.clone(),
@@ -173,12 +216,22 @@ pub fn load(path: &Path) -> Result<ScreenScene, SceneError> {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    parse(&text, &file, base)
+    parse_for(&text, &file, base, limits)
 }
 
-/// Parse scene text. `file` names the text in messages (and gives the default scene name,
-/// its stem); OBJ paths are relative to `base_dir`.
+/// Parse scene text for the built-in spec. `file` names the text in messages (and gives the
+/// default scene name, its stem); OBJ paths are relative to `base_dir`.
 pub fn parse(text: &str, file: &str, base_dir: &Path) -> Result<ScreenScene, SceneError> {
+    parse_for(text, file, base_dir, &Limits::builtin())
+}
+
+/// Parse scene text, checked against `limits` (see [`parse`]).
+pub fn parse_for(
+    text: &str,
+    file: &str,
+    base_dir: &Path,
+    limits: &Limits,
+) -> Result<ScreenScene, SceneError> {
     // serde would also take a struct written as an array; a scene is an object.
     if let Some((i, c)) = text.char_indices().find(|(_, c)| !c.is_whitespace()) {
         if c != '{' {
@@ -202,18 +255,25 @@ pub fn parse(text: &str, file: &str, base_dir: &Path) -> Result<ScreenScene, Sce
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| file.to_string());
-    build::build(raw, file, base_dir, &stem)
+    build::build(raw, file, base_dir, &stem, limits)
 }
 
-/// A built-in scene name, else a scene file path. Built-in names win over files of the same
-/// name.
+/// A built-in scene name, else a scene file path, for the built-in spec. Built-in names win
+/// over files of the same name.
 pub fn resolve(name_or_path: &str) -> Result<ScreenScene, SceneError> {
-    if let Some(s) = builtin(name_or_path) {
-        return Ok(s);
+    resolve_for(name_or_path, &Limits::builtin())
+}
+
+/// A built-in scene name, else a scene file path, checked against `limits`.
+pub fn resolve_for(name_or_path: &str, limits: &Limits) -> Result<ScreenScene, SceneError> {
+    if let Some(text) = builtin_json(name_or_path) {
+        // A built-in scene too large for a narrow spec is an error, not an unknown name.
+        let file = format!("scenes/{name_or_path}.json");
+        return parse_for(text, &file, Path::new("."), limits);
     }
     let path = Path::new(name_or_path);
     if path.is_file() {
-        return load(path);
+        return load_for(path, limits);
     }
     Err(SceneError::UnknownScene {
         name: name_or_path.to_string(),
