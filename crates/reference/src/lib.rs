@@ -17,17 +17,20 @@
 //! nearest integer, saturated to 0..=255.
 //!
 //! This crate does not depend on the hardware model (`shadelsi-hw`): it is the independent
-//! check of it.
+//! check of it. Exact Phong uses none of the setup's code (its barycentrics and depth are
+//! [`affine`]'s); only "the same method" evaluates the setup's channel polynomials, since
+//! they are what the chip is checked against.
 
+pub mod affine;
 pub mod compare;
 pub mod machband;
 
+use affine::Affine;
 use rayon::prelude::*;
 use serde::Serialize;
 use shadelsi_raster::Coverage;
 use shadelsi_scene::math::{add, dot, scale, V3};
 use shadelsi_scene::{Material, ScreenScene};
-use shadelsi_setup::methods::barycentrics;
 use shadelsi_setup::{prepare, triangle_channels, Gradient, Method, Poly2};
 
 /// Output LSB per unit intensity.
@@ -124,7 +127,7 @@ fn power(t: f64, m: f64) -> (f64, f64) {
 enum Kind {
     Phong {
         /// Barycentric x-gradients (constant), for the analytic derivative.
-        bary: Box<[Poly2; 3]>,
+        bary: Box<[Affine; 3]>,
         n: [V3; 3],
         light: V3,
         halfway: V3,
@@ -150,7 +153,7 @@ pub struct TriShader {
     kind: Kind,
     light: Lighting,
     /// Depth, affine in screen space (larger is nearer).
-    pub z: Poly2,
+    pub z: Depth,
     /// The material index.
     pub material: usize,
 }
@@ -175,7 +178,7 @@ impl TriShader {
                 Some(TriShader {
                     kind: Kind::Poly { d: ch.d, s: ch.s },
                     light,
-                    z: ch.z,
+                    z: Depth::Poly(ch.z),
                     material: mesh.material,
                 })
             }
@@ -183,15 +186,9 @@ impl TriShader {
                 let idx = mesh.triangles[t];
                 let p = idx.map(|i| mesh.positions[i as usize]);
                 let n = idx.map(|i| mesh.normals[i as usize]);
-                let bary = barycentrics(&p)?;
-                // The same expression as the setup's depth polynomial, so depth tests agree.
-                let z = bary[0]
-                    .scale(p[0][2])
-                    .add(&bary[1].scale(p[1][2]))
-                    .add(&bary[2].scale(p[2][2]));
-                if !z.c.iter().flatten().all(|v| v.is_finite()) {
-                    return None;
-                }
+                let bary = affine::barycentrics(&p)?;
+                // Equal to the setup's depth to the last bit, so depth tests agree.
+                let z = Depth::Affine(affine::depth(&bary, &p)?);
                 Some(TriShader {
                     kind: Kind::Phong {
                         bary: Box::new(bary),
@@ -252,8 +249,8 @@ impl TriShader {
                 let b = bary.map(|b| b.eval(x, y));
                 let np = add(add(scale(n[0], b[0]), scale(n[1], b[1])), scale(n[2], b[2]));
                 let g = add(
-                    add(scale(n[0], bary[0].c[1][0]), scale(n[1], bary[1].c[1][0])),
-                    scale(n[2], bary[2].c[1][0]),
+                    add(scale(n[0], bary[0].bx), scale(n[1], bary[1].bx)),
+                    scale(n[2], bary[2].bx),
                 );
                 let r = dot(np, np).sqrt();
                 if r.is_nan() || r <= 0.0 {
@@ -278,6 +275,24 @@ impl TriShader {
                 }
                 (v, dx)
             }
+        }
+    }
+}
+
+/// The depth of a triangle's shader: exact Phong's own, or the method's polynomial.
+#[derive(Debug, Clone)]
+pub enum Depth {
+    Affine(Affine),
+    Poly(Poly2),
+}
+
+impl Depth {
+    /// The depth at screen point (x, y).
+    #[inline]
+    pub fn eval(&self, x: f64, y: f64) -> f64 {
+        match self {
+            Depth::Affine(a) => a.eval(x, y),
+            Depth::Poly(p) => p.eval(x, y),
         }
     }
 }
