@@ -12,7 +12,7 @@
 //! ([`SceneError`]) name the file and the place: a line and column for JSON that does not parse
 //! or does not fit the format, a field path like `meshes[0].screen_triangles.indices[3][1]`
 //! for a value that is not allowed. [`stress_scene`] makes a large synthetic scene for
-//! benchmarks.
+//! benchmarks, [`span_scene`] one long span with curved normals (for the width sweep).
 //!
 //! Camera meshes are back-face culled; triangles with a vertex outside the near/far range are
 //! dropped, not clipped; both are reported in [`ScreenScene::warnings`]. Front faces of camera
@@ -38,11 +38,13 @@ mod jsonpath;
 pub mod math;
 mod obj;
 mod shapes;
+mod span_scene;
 mod stress;
 
 pub use build::{default_material, max_frame_side, MAX_MESH_TRIANGLES};
 pub use error::SceneError;
 use math::{add, normalize};
+pub use span_scene::span_scene;
 pub use stress::stress_scene;
 
 /// A material: `I = ambient + diffuse * max(0, N.L) + specular * max(0, N.H)^shininess`.

@@ -4,10 +4,14 @@
 //! modes and timing. The built-in default is compiled in (`Spec::builtin`); `Spec::load` reads an
 //! override file. Every other crate takes its widths from a [`Spec`]; none restates one.
 //!
+//! [`edit`] derives edited specs (other fraction bits for a register group, for the sweep).
+//!
 //! It must not depend on any other shadelsi crate, and it does no I/O except in `Spec::load`.
 
 use serde::{Deserialize, Serialize};
 use std::path::Path;
+
+pub mod edit;
 
 /// The text of the default specification, as shipped in `hw-spec/shadelsi.json`.
 pub const BUILTIN_JSON: &str = include_str!("../../../hw-spec/shadelsi.json");

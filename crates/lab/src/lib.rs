@@ -1,0 +1,30 @@
+//! Experiments over the chip: runs of the model on a scene compared with the float reference,
+//! and studies over variants of the spec.
+//!
+//! - [`model`]: the setup and the model on a scene, and which pixels the run writes (from the
+//!   setup's spans, by the one fill rule in `shadelsi-raster`).
+//! - [`compare`]: the model against the reference of the same method or of exact Phong, with
+//!   the verdict `shadelsi compare` reports.
+//! - [`sweep`]: register fraction bits against error, and the span length where 1 LSB breaks;
+//!   [`plot`] draws it.
+//!
+//! The CLI (`shadelsi compare`, `shadelsi sweep`) calls these and only parses and prints;
+//! tests call the same functions. It uses the spec, scene, raster, setup, hw and reference
+//! crates; it must not depend on the trace, RTL or CLI crates.
+
+pub mod compare;
+pub mod model;
+pub mod plot;
+pub mod sweep;
+
+/// Errors of an experiment: bad input (a scene the setup refuses, a plot that cannot be
+/// drawn).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum LabError {
+    /// The setup refused a scene.
+    #[error("{scene}: {message}")]
+    Setup { scene: String, message: String },
+    /// The plot could not be drawn.
+    #[error("plot: {0}")]
+    Plot(String),
+}
