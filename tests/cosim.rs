@@ -9,14 +9,11 @@
 //! the tests with a message naming it; nothing is skipped.
 
 use serde_json::Value;
-use shadelsi_rtl::tools::{read_fb_dump, require};
-use shadelsi_rtl::{
-    generate, lint, model_trace, spec_for_mode, synth, IverilogBuild, Rtl, SimRun, Stimulus,
-    VerilatorBuild, VerilatorOptions,
-};
+use shadelsi_rtl::cosim::{Builds, Simulator};
+use shadelsi_rtl::tools::require;
+use shadelsi_rtl::{generate, lint, spec_for_mode, synth, Stimulus};
 use shadelsi_setup::{setup, Method, SetupOptions};
 use shadelsi_spec::Spec;
-use shadelsi_trace::diff_trace_files;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -26,64 +23,32 @@ const FB_DEPTH: u64 = 256 * 192;
 /// load and well into the spans.
 const ICARUS_WINDOW: u64 = 12_000;
 
-struct Fixture {
-    spec: Spec,
-    rtl: Rtl,
-    verilator: VerilatorBuild,
-    icarus: IverilogBuild,
-}
+/// Both simulators, as the tests name them.
+type Sim = Simulator;
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_TARGET_TMPDIR")).join("cosim")
 }
 
-fn build() -> Result<Fixture, String> {
+fn build() -> Result<Builds, String> {
     build_for(Spec::builtin(), "rtl")
 }
 
-/// Generate, write and build the RTL of `spec` under `root()/name`.
-fn build_for(spec: Spec, name: &str) -> Result<Fixture, String> {
-    require(
-        &["verilator", "make", "g++", "iverilog", "vvp", "yosys"],
-        "the RTL co-simulation tests",
-    )
-    .map_err(|e| e.to_string())?;
-    let rtl = generate(&spec).map_err(|e| e.to_string())?;
+/// Generate, write and build the RTL of `spec` under `root()/name` for both simulators (the
+/// orchestration `shadelsi cosim` runs: [`Builds::new`]).
+fn build_for(spec: Spec, name: &str) -> Result<Builds, String> {
+    require(&["yosys"], "the RTL synthesis tests").map_err(|e| e.to_string())?;
     let dir = root().join(name);
     let _ = std::fs::remove_dir_all(&dir);
-    rtl.write(&dir).map_err(|e| e.to_string())?;
-    let verilator = VerilatorBuild::build(
-        &rtl,
-        &dir,
-        "obj_verilator",
-        VerilatorOptions {
-            fb_depth: FB_DEPTH,
-            ..Default::default()
-        },
-    )
-    .map_err(|e| e.to_string())?;
-    let icarus = IverilogBuild::build(&rtl, &dir, "tb", FB_DEPTH).map_err(|e| e.to_string())?;
-    Ok(Fixture {
-        spec,
-        rtl,
-
-        verilator,
-        icarus,
-    })
+    Builds::new(&spec, &dir, &[Sim::Verilator, Sim::Icarus], FB_DEPTH).map_err(|e| e.to_string())
 }
 
-fn fixture() -> &'static Fixture {
-    static F: OnceLock<Result<Fixture, String>> = OnceLock::new();
+fn fixture() -> &'static Builds {
+    static F: OnceLock<Result<Builds, String>> = OnceLock::new();
     match F.get_or_init(build) {
         Ok(f) => f,
         Err(e) => panic!("cannot build the RTL co-simulation: {e}"),
     }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Sim {
-    Verilator,
-    Icarus,
 }
 
 /// Run `stim` on the model and on the RTL of the built-in spec under `sim`; Err describes the
@@ -98,8 +63,10 @@ fn cosim(
     cosim_with(fixture(), name, stim, mem, max_clocks, sim)
 }
 
+/// One co-simulation through [`Builds::run`], the code `shadelsi cosim` runs; its files are
+/// kept only when it fails.
 fn cosim_with(
-    f: &Fixture,
+    f: &Builds,
     name: &str,
     stim: &Stimulus,
     mem: (u32, u32),
@@ -109,50 +76,14 @@ fn cosim_with(
     let tag = format!("{name}-{sim:?}").replace(['/', ' '], "_");
     let dir = root().join("runs").join(&tag);
     let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
-    let words = dir.join("words.hex");
-    stim.write(&words, f.spec.bus.width)
-        .map_err(|e| e.to_string())?;
-    let model_csv = dir.join("model.csv");
-    let m = model_trace(&f.spec, stim, mem, &model_csv, max_clocks).map_err(|e| e.to_string())?;
-    let rtl_csv = dir.join("rtl.csv");
-    let fb = dir.join("fb.hex");
-    let run = SimRun {
-        words,
-        mem,
-        csv: Some(rtl_csv.clone()),
-        vcd: None,
-        fb: Some(fb.clone()),
-        max_clocks,
-    };
-    let r = match sim {
-        Sim::Verilator => f.verilator.run(&run),
-        Sim::Icarus => f.icarus.run(&run),
-    }
-    .map_err(|e| format!("{tag}: {e}"))?;
-    let report = diff_trace_files(&model_csv, &rtl_csv).map_err(|e| format!("{tag}: {e}"))?;
-    if !report.is_identical() {
-        return Err(format!(
-            "{tag}: the RTL trace differs from the model's (files in {}):\n{report}",
-            dir.display()
-        ));
-    }
-    let fb_rtl = read_fb_dump(&fb).map_err(|e| e.to_string())?;
-    if fb_rtl != m.frame_buffer {
-        let first = fb_rtl.iter().zip(&m.frame_buffer).position(|(a, b)| a != b);
-        return Err(format!(
-            "{tag}: the final frame buffers differ (first pixel {first:?}; files in {})",
-            dir.display()
-        ));
-    }
-    if r.done != m.done || r.status != m.status.errors {
-        return Err(format!(
-            "{tag}: done/status differ: RTL {} {:#x}, model {} {:#x}",
-            r.done, r.status, m.done, m.status.errors
-        ));
+    let o = f
+        .run(sim, stim, mem, max_clocks, &dir)
+        .map_err(|e| format!("{tag}: {e}"))?;
+    if let Some(d) = o.difference() {
+        return Err(format!("{tag}: {d}"));
     }
     let _ = std::fs::remove_dir_all(&dir);
-    Ok(report.clocks_compared)
+    Ok(o.report.clocks_compared)
 }
 
 fn scene_case(scene: &str, method: Method) -> (Stimulus, (u32, u32)) {

@@ -1,6 +1,7 @@
 //! `shadelsi`: the command-line front end of the shading-LSI simulator. A thin clap layer over
-//! the library crates (spec, scene, raster, setup, hw, reference, trace); it owns files,
-//! formats, progress and exit codes, and no shading logic of its own. Nothing depends on it;
+//! the library crates (spec, scene, raster, setup, hw, reference, trace, rtl, lab): each
+//! command parses, calls one library function and prints; it owns files, formats, progress
+//! and exit codes, and no shading logic or experiment of its own. Nothing depends on it;
 //! the library crates must not depend on it.
 
 mod cmd_bench;

@@ -1205,6 +1205,23 @@ impl<'a> Driver<'a> {
         if !P::ENABLED {
             return self.run_fast(chip, clocks);
         }
+        self.run_each_clock(chip, clocks, |c, bus| c.step_probed(bus, probe))
+    }
+
+    /// As [`Driver::run`] with no probe, but every clock a [`Chip::step`] (no fast path): the
+    /// stepped model's own speed, for benchmarks.
+    pub fn run_stepped(&mut self, chip: &mut Chip, clocks: u64) -> bool {
+        self.run_each_clock(chip, clocks, |c, bus| c.step(bus))
+    }
+
+    /// The bus loop clock by clock, each clock through `step`.
+    #[inline]
+    fn run_each_clock(
+        &mut self,
+        chip: &mut Chip,
+        clocks: u64,
+        mut step: impl FnMut(&mut Chip, BusIn) -> bool,
+    ) -> bool {
         let mut left = clocks;
         // While words remain the chip cannot be done: no need to ask every clock.
         while left > 0 && self.next < self.words.len() {
@@ -1213,7 +1230,7 @@ impl<'a> Driver<'a> {
                 data: self.words[self.next],
                 eos: false,
             };
-            if chip.step_probed(bus, probe) {
+            if step(chip, bus) {
                 self.next += 1;
             }
             left -= 1;
@@ -1224,7 +1241,7 @@ impl<'a> Driver<'a> {
             eos: true,
         };
         while left > 0 && !chip.done() {
-            chip.step_probed(eos, probe);
+            step(chip, eos);
             left -= 1;
         }
         chip.done()

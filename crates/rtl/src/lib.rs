@@ -6,6 +6,9 @@
 //!   (`shadelsi_fbmem`, `shadelsi_sim`), a Verilator C++ main and an Icarus testbench.
 //! - [`stim`] is the stimulus both sides share (command words, and `wait` points), and the
 //!   model side of a co-simulation: the same drive, a CSV trace through `shadelsi_trace`.
+//! - [`cosim`] is one co-simulation (the model's trace against an RTL simulator's, the frame
+//!   buffers, the status), which `shadelsi cosim` and `tests/cosim.rs` both run.
+//! - [`bench`] measures the model against the Verilator build (`shadelsi cosim --bench`).
 //! - [`tools`] runs verilator, iverilog/vvp and yosys: lint, synthesis, builds and runs. A
 //!   missing tool is an error naming it and `scripts/install-hdl-tools.sh`.
 //!
@@ -16,6 +19,8 @@
 //! It uses the spec, the model (the golden reference it is compared with) and the trace crate;
 //! it must not depend on the scene, setup, reference or CLI crates.
 
+pub mod bench;
+pub mod cosim;
 pub mod harness;
 pub mod params;
 pub mod stim;
