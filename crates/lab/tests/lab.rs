@@ -21,7 +21,10 @@ fn the_written_pixels_are_the_spans_and_match_the_reference() {
             let m = &c.model;
             for k in 0..m.pixels.len() {
                 if m.pixels[k] != 0 || m.zbuf[k] != 0 {
-                    assert!(m.covered[k], "{name} {method}: pixel {k} written outside the spans");
+                    assert!(
+                        m.covered[k],
+                        "{name} {method}: pixel {k} written outside the spans"
+                    );
                 }
             }
             let distinct = m.covered.iter().filter(|&&c| c).count() as u64;
@@ -36,14 +39,20 @@ fn the_verdict_names_the_chip_error_the_coverage_and_the_bound() {
     let scene = shadelsi_scene::builtin("triangle").unwrap();
     let c = compare(&spec, &scene, Method::Gouraud, Against::Phong).unwrap();
     assert!(c.pass(), "{:?}", c.failure());
-    assert!(c.diff.max_abs > 1, "exact Phong differs from Gouraud by more than 1 LSB");
+    assert!(
+        c.diff.max_abs > 1,
+        "exact Phong differs from Gouraud by more than 1 LSB"
+    );
     // Against the same method the same error would fail.
     let mut same = c.clone();
     same.against = Against::Same;
     assert!(same.failure().unwrap().contains("exceeds the 1 LSB bound"));
     let mut cov = c.clone();
     cov.diff.coverage_mismatch = 3;
-    assert!(cov.failure().unwrap().contains("3 pixels differ in coverage"));
+    assert!(cov
+        .failure()
+        .unwrap()
+        .contains("3 pixels differ in coverage"));
     let mut chip = c.clone();
     chip.model.status.errors = 1;
     assert!(chip.failure().unwrap().starts_with("the chip raised"));

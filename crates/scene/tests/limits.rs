@@ -44,11 +44,19 @@ fn a_narrower_spec_refuses_a_frame_the_builtin_accepts_naming_the_field() {
     parse(&text, "x.json", Path::new(".")).unwrap_or_else(|e| panic!("{e}"));
     let narrow = Limits::from_spec(&spec_with_coord_bits(11));
     let e = parse_for(&text, "x.json", Path::new("."), &narrow).expect_err("3000 > 2047");
-    let SceneError::Field { file, field, message } = &e else {
+    let SceneError::Field {
+        file,
+        field,
+        message,
+    } = &e
+    else {
         panic!("expected a field error, got {e:?}");
     };
     assert_eq!((file.as_str(), field.as_str()), ("x.json", "width"));
-    assert!(message.contains("1..=2047") && message.contains("11 bits"), "{message}");
+    assert!(
+        message.contains("1..=2047") && message.contains("11 bits"),
+        "{message}"
+    );
 }
 
 #[test]

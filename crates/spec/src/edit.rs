@@ -109,7 +109,10 @@ mod tests {
         let s = with_frac(&base, Group::D, d.frac + 4).unwrap();
         assert_eq!(s.channels.d.frac, d.frac + 4);
         assert_eq!(s.channels.d.int_bits(), d.int_bits());
-        assert_eq!(s.channels.d.width, d.width.max(d.int_bits() + d.frac + 4 + 1));
+        assert_eq!(
+            s.channels.d.width,
+            d.width.max(d.int_bits() + d.frac + 4 + 1)
+        );
         for (new, old) in s.loads.d.iter().zip(&base.loads.d) {
             assert_eq!(
                 s.channels.d.width - new,
@@ -119,6 +122,9 @@ mod tests {
         }
         // Fewer bits keep the width (the integer part never shrinks).
         let s = with_frac(&base, Group::D, d.frac - 4).unwrap();
-        assert_eq!((s.channels.d.width, s.channels.d.frac), (d.width, d.frac - 4));
+        assert_eq!(
+            (s.channels.d.width, s.channels.d.frac),
+            (d.width, d.frac - 4)
+        );
     }
 }
