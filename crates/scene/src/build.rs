@@ -229,7 +229,7 @@ pub(crate) fn build(
                 field,
                 format!(
                     "{v} is out of range: must be 1..={max} (the chip's screen coordinates are \
-                     {} bits, frame.coord_bits of the hw-spec)",
+                     {} bits)",
                     limits.coord_bits
                 ),
             ));
