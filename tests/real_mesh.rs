@@ -11,7 +11,13 @@ use shadelsi_spec::Spec;
 use shadelsi_suite::simulate;
 
 fn load(text: &str, dir: &Path) -> Loaded {
-    parse_full(text, "scenes/t.json", dir).unwrap_or_else(|e| panic!("{e}"))
+    parse_full(
+        text,
+        "scenes/t.json",
+        dir,
+        &shadelsi_scene::Limits::builtin(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn coverage_of_reference(l: &Loaded) -> Vec<bool> {

@@ -18,7 +18,8 @@ pub struct Args {
 
 /// Load the scene of `c` with its triangle counts, printing its warnings on standard error.
 pub fn load_counted(c: &Common) -> Result<Loaded> {
-    let l = shadelsi_scene::resolve_full(&c.scene).map_err(|e| anyhow!("{e}"))?;
+    let limits = shadelsi_scene::Limits::from_spec(&c.spec()?);
+    let l = shadelsi_scene::resolve_full(&c.scene, &limits).map_err(|e| anyhow!("{e}"))?;
     for w in &l.scene.warnings {
         eprintln!("warning: {}: {w}", c.scene);
     }
@@ -43,7 +44,8 @@ fn fmt_bounds(b: &Option<Bounds>) -> String {
 }
 
 fn bounds(name: &str, json: bool) -> Result<()> {
-    let l = shadelsi_scene::resolve_full(name).map_err(|e| anyhow!("{e}"))?;
+    let limits = shadelsi_scene::Limits::builtin();
+    let l = shadelsi_scene::resolve_full(name, &limits).map_err(|e| anyhow!("{e}"))?;
     let b = &l.bounds;
     if json {
         println!("{}", serde_json::to_string(b)?);

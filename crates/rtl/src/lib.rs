@@ -6,6 +6,9 @@
 //!   (`shadelsi_fbmem`, `shadelsi_sim`), a Verilator C++ main and an Icarus testbench.
 //! - [`stim`] is the stimulus both sides share (command words, and `wait` points), and the
 //!   model side of a co-simulation: the same drive, a CSV trace through `shadelsi_trace`.
+//! - [`cosim`] is one co-simulation (the model's trace against an RTL simulator's, the frame
+//!   buffers, the status), which `shadelsi cosim` and `tests/cosim.rs` both run.
+//! - [`bench`] measures the model against the Verilator build (`shadelsi cosim --bench`).
 //! - [`tools`] runs verilator, iverilog/vvp and yosys: lint, synthesis, builds and runs. A
 //!   missing tool is an error naming it and `scripts/install-hdl-tools.sh`.
 //!
@@ -16,6 +19,8 @@
 //! It uses the spec, the model (the golden reference it is compared with) and the trace crate;
 //! it must not depend on the scene, setup, reference or CLI crates.
 
+pub mod bench;
+pub mod cosim;
 pub mod harness;
 pub mod params;
 pub mod stim;
@@ -183,4 +188,49 @@ pub fn spec_for_mode(spec: &Spec, mode: &str) -> Result<Spec, RtlError> {
     s.validate("<reduced spec>")
         .map_err(|e| RtlError::Other(e.to_string()))?;
     Ok(s)
+}
+
+/// What [`write_and_check`] did: the spec the RTL was generated from, the RTL, the lint
+/// commands that ran clean, and the synthesis reports (power table as a RAM macro, then as
+/// flip-flops).
+#[derive(Debug, Clone)]
+pub struct Checked {
+    pub spec: Spec,
+    pub rtl: Rtl,
+    pub lint: Vec<String>,
+    pub synth: Vec<(bool, SynthReport)>,
+}
+
+/// The `rtl` command: generate the RTL of `spec` (or of a chip with only `mode`), write it
+/// into `dir`, and lint and/or synthesize it there. `dir` may be relative or absolute.
+pub fn write_and_check(
+    spec: &Spec,
+    mode: Option<&str>,
+    dir: &Path,
+    lint: bool,
+    synth: bool,
+) -> Result<Checked, RtlError> {
+    let spec = match mode {
+        Some(m) => spec_for_mode(spec, m)?,
+        None => spec.clone(),
+    };
+    let rtl = generate(&spec)?;
+    rtl.write(dir)?;
+    let lint = if lint {
+        tools::lint(&rtl, dir)?
+    } else {
+        Vec::new()
+    };
+    let mut reports = Vec::new();
+    if synth {
+        for macro_table in [true, false] {
+            reports.push((macro_table, tools::synth(dir, macro_table)?));
+        }
+    }
+    Ok(Checked {
+        spec,
+        rtl,
+        lint,
+        synth: reports,
+    })
 }

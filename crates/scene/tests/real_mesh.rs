@@ -3,10 +3,10 @@
 
 use std::path::Path;
 
-use shadelsi_scene::{parse_full, Loaded, SceneError};
+use shadelsi_scene::{parse_full, Limits, Loaded, SceneError};
 
 fn load(text: &str) -> Result<Loaded, SceneError> {
-    parse_full(text, "scenes/x.json", Path::new("."))
+    parse_full(text, "scenes/x.json", Path::new("."), &Limits::builtin())
 }
 
 fn scene(camera: &str, mesh: &str) -> String {
@@ -151,7 +151,7 @@ fn crease_angle_out_of_range_is_an_error() {
         CAMERA,
         r#"{ "obj": { "path": "t.obj", "crease_angle_deg": 190 } }"#,
     );
-    let e = parse_full(&text, "scenes/x.json", d.path())
+    let e = parse_full(&text, "scenes/x.json", d.path(), &Limits::builtin())
         .unwrap_err()
         .to_string();
     assert!(
