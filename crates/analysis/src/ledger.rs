@@ -37,7 +37,7 @@ pub fn stress_rows(spec: &Spec) -> Result<Vec<StressRow>, String> {
                 triangles: n,
                 method: m,
                 avg_span: avg,
-                words: setup.stats.words,
+                words: setup.words,
                 pixels: counters.pixels,
                 clocks: counters.clocks,
                 ppc,
@@ -66,10 +66,10 @@ pub fn corpus_rows(spec: &Spec, dir: &std::path::Path) -> Result<Vec<(String, St
             v.push((
                 scene.name.clone(),
                 StressRow {
-                    triangles: setup.stats.triangles,
+                    triangles: setup.triangles,
                     method: m,
                     avg_span: avg,
-                    words: setup.stats.words,
+                    words: setup.words,
                     pixels: counters.pixels,
                     clocks: counters.clocks,
                     ppc,

@@ -12,7 +12,7 @@
 //! * [`report`]: one list of generated blocks and the command that rebuilds or checks them
 //!   (`shadelsi report`).
 //!
-//! It depends on the library crates (spec, scene, setup, hw, reference) and must not depend on
+//! It depends on the library crates (spec, scene, setup, hw, reference, lab) and must not depend on
 //! the CLI; sections whose logic still lives in the CLI (sweep, bench) are run as `shadelsi`
 //! subcommands by path.
 

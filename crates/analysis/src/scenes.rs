@@ -1,14 +1,16 @@
 //! The per-scene tables of docs/results.md, computed through the libraries' public APIs: the
 //! model against the float reference (`shadelsi_reference::compare`), the Mach bands
-//! (`shadelsi_reference::machband`) and the chip's pixels per clock (`shadelsi_hw`).
+//! (`shadelsi_reference::machband`) and the chip's pixels per clock (`shadelsi_hw`), with the
+//! model run and its written pixels from `shadelsi_lab`.
 
 use rayon::prelude::*;
-use shadelsi_hw::{pixels_per_clock, Chip, Counters, NoProbe};
+use shadelsi_hw::{pixels_per_clock, Counters};
+use shadelsi_lab::model::ModelImage;
 use shadelsi_reference::compare::ImageDiff;
 use shadelsi_reference::machband::MachTable;
 use shadelsi_reference::{render, RefImage, RefMethod};
 use shadelsi_scene::ScreenScene;
-use shadelsi_setup::{Method, Setup, SetupOptions};
+use shadelsi_setup::{Method, SetupStats};
 use shadelsi_spec::Spec;
 
 /// The built-in scenes, in their listed order.
@@ -21,47 +23,15 @@ pub fn builtin_scenes() -> Result<Vec<ScreenScene>, String> {
         .collect()
 }
 
-/// A model run: the setup's statistics and the chip's frame buffer, z-buffer and counters.
-pub struct ModelRun {
-    pub setup: Setup,
-    pub pixels: Vec<u8>,
-    pub zbuf: Vec<u32>,
-    pub counters: Counters,
-    /// The chip raised no error and drained.
-    pub ok: bool,
+/// The model's image against a reference image, over the pixels the run writes (from the
+/// spans it was sent, as `shadelsi compare` counts them).
+pub fn diff(run: &ModelImage, reference: &RefImage) -> ImageDiff {
+    ImageDiff::between(&run.pixels, &run.covered, reference)
 }
 
-/// Set the scene up for `method` and run the model on it, untraced.
-pub fn run_model(spec: &Spec, scene: &ScreenScene, method: Method) -> Result<ModelRun, String> {
-    let opts = SetupOptions {
-        skip_triangles: true,
-        ..Default::default()
-    };
-    let setup = shadelsi_setup::setup(spec, scene, method, opts)
-        .map_err(|e| format!("{}: {e}", scene.name))?;
-    let mut chip = Chip::new(spec, scene.width, scene.height);
-    let r = shadelsi_hw::run(&mut chip, &setup.words, &mut NoProbe, None);
-    Ok(ModelRun {
-        pixels: chip.frame_buffer().to_vec(),
-        zbuf: chip.z_buffer().to_vec(),
-        counters: r.counters,
-        ok: r.status.errors == 0 && !r.truncated,
-        setup,
-    })
-}
-
-/// The model's image against a reference image. A pixel counts as written when its frame
-/// buffer or z-buffer entry is nonzero (both start at 0); where the reference has pixel 0 at
-/// depth 0 the two cannot be told apart and the model is taken to agree (as `shadelsi compare`).
-pub fn diff(run: &ModelRun, reference: &RefImage) -> ImageDiff {
-    let covered: Vec<bool> = (0..run.pixels.len())
-        .map(|k| {
-            run.pixels[k] != 0
-                || run.zbuf[k] != 0
-                || (reference.covered[k] && reference.pixels[k] == 0 && reference.depth[k] == 0)
-        })
-        .collect();
-    ImageDiff::between(&run.pixels, &covered, reference)
+/// Set the scene up for `method` and run the model on it, untraced (`shadelsi_lab`'s run).
+pub fn run_model(spec: &Spec, scene: &ScreenScene, method: Method) -> Result<ModelImage, String> {
+    shadelsi_lab::model::run_model(spec, scene, method).map_err(|e| e.to_string())
 }
 
 /// One cell of the compare tables and the throughput table.
@@ -89,7 +59,7 @@ pub fn cells(spec: &Spec, scenes: &[ScreenScene]) -> Result<Vec<Cell>, String> {
             let run = run_model(spec, scene, m)?;
             let same = diff(&run, &render(scene, RefMethod::Same(m), spec));
             let phong = diff(&run, &render(scene, RefMethod::Phong, spec));
-            let st = &run.setup.stats;
+            let st = &run.setup;
             let modes = scene
                 .materials
                 .iter()
@@ -100,7 +70,7 @@ pub fn cells(spec: &Spec, scenes: &[ScreenScene]) -> Result<Vec<Cell>, String> {
             Ok(Cell {
                 scene: scene.name.clone(),
                 method: m,
-                ok: run.ok,
+                ok: run.status.errors == 0 && !run.truncated,
                 counters: run.counters,
                 avg_span: if st.spans > 0 {
                     st.pixels as f64 / st.spans as f64
@@ -215,9 +185,9 @@ pub fn throughput_of(
     spec: &Spec,
     scene: &ScreenScene,
     m: Method,
-) -> Result<(f64, f64, Counters, Setup), String> {
+) -> Result<(f64, f64, Counters, SetupStats), String> {
     let run = run_model(spec, scene, m)?;
-    let st = &run.setup.stats;
+    let st = &run.setup;
     let avg = if st.spans > 0 {
         st.pixels as f64 / st.spans as f64
     } else {
