@@ -1,11 +1,12 @@
 //! The untraced array kernel: many clocks of one span on scalar locals, with the same results
-//! as the stage functions of the crate root clock by clock.
+//! as the stage functions of the clock (`array`, `output`, `writer`) clock by clock.
 
-use super::{
-    output, step_channel, wrap_add, write_pixel, Cfg, Counters, Mem, Pipe, Stage2, Stage3,
-    REGS_PER_CHANNEL,
-};
-use shadelsi_spec::OutputShifts;
+use crate::array::{step_channel, wrap_add};
+use crate::chip::Cfg;
+use crate::output::output;
+use crate::state::{Counters, Pipe, Stage2, Stage3};
+use crate::writer::{write_pixel, Mem};
+use shadelsi_spec::{OutputShifts, REGS_PER_CHANNEL};
 
 include!(concat!(env!("OUT_DIR"), "/builtin_aligned.rs"));
 
@@ -16,7 +17,8 @@ include!(concat!(env!("OUT_DIR"), "/builtin_aligned.rs"));
 /// the span does not end within the `k` clocks.
 ///
 /// The adder patterns of the built-in modes get their own compiled copy (the masks as
-/// constants); any other pattern a spec defines runs the generic copy.
+/// constants); for any other pattern a spec defines this returns false having done nothing,
+/// and the caller steps the clock's stage functions instead (no generic copy to keep equal).
 #[inline(always)]
 pub(crate) fn span_kernel(
     p: &mut Pipe,
@@ -25,10 +27,7 @@ pub(crate) fn span_kernel(
     mem: &mut Mem,
     c: &mut Counters,
     k: u64,
-) {
-    if k == 0 {
-        return;
-    }
+) -> bool {
     let m = cfg.cmodes[p.act.mode as usize];
     let st = m.steps;
     match (m.phases, st[0], st[1]) {
@@ -37,12 +36,13 @@ pub(crate) fn span_kernel(
         (1, [0b011, 0], _) => kernel::<false, 0b011, 0, 0, 0>(p, cfg, table, mem, c, k),
         (1, [0b111, 0], _) => kernel::<false, 0b111, 0, 0, 0>(p, cfg, table, mem, c, k),
         (2, [0b111, 0], [0, 0b111]) => kernel::<true, 0b111, 0, 0, 0b111>(p, cfg, table, mem, c, k),
-        _ => kernel::<false, 0xff, 0xff, 0xff, 0xff>(p, cfg, table, mem, c, k),
+        _ => return false,
     }
+    true
 }
 
 /// The kernel of [`span_kernel`]. `TWO`: two clock phases; `D0, S0, D1, S1`: the step masks
-/// of channels d and s in phases 0 and 1; 0xff means "read them from the mode".
+/// of channels d and s in phases 0 and 1.
 #[inline(always)]
 fn kernel<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u8>(
     p: &mut Pipe,
@@ -53,10 +53,9 @@ fn kernel<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u
     k: u64,
 ) {
     let m = cfg.cmodes[p.act.mode as usize];
-    let generic = D0 == 0xff;
     let (sh_d, sh_s, sh_z) = (cfg.reg_sh[0], cfg.reg_sh[REGS_PER_CHANNEL], cfg.z_sh);
     let (y, ambient, specular, dz) = (p.act.y, p.act.ambient, m.specular, p.act.dz);
-    let last = if generic { m.phases - 1 } else { u8::from(TWO) };
+    let last = u8::from(TWO);
     let coord = cfg.coord_mask as u32;
     let r = p.act.regs;
     let mut dr = [r[0], r[1], r[2], r[3]];
@@ -80,7 +79,7 @@ fn kernel<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u
         } else {
             q2.valid && left >= 2
         };
-        if !generic && bulk {
+        if bulk {
             if q3.valid {
                 write_pixel(mem, q3.x, q3.y, q3.zq, q3.pix, &mut wc);
             }
@@ -195,11 +194,7 @@ fn kernel<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u
             };
             pixels += 1;
         }
-        if generic {
-            let (md, ms) = (m.steps[ph as usize][0], m.steps[ph as usize][1]);
-            step_channel(&mut dr, md, sh_d);
-            step_channel(&mut sr, ms, sh_s);
-        } else if TWO && ph == 1 {
+        if TWO && ph == 1 {
             step_channel(&mut dr, D1, sh_d);
             step_channel(&mut sr, S1, sh_s);
         } else {
