@@ -55,7 +55,12 @@ fn out_pixel(spec: &Spec, fd: i64, fs: Option<i64>, ambient: i64, table: &[u32])
 }
 
 fn check_mode(name: &str) {
-    let spec = Spec::builtin();
+    check_mode_in(&Spec::builtin(), name);
+}
+
+/// [`check_mode`] with the mode as `spec` defines it.
+fn check_mode_in(spec: &Spec, name: &str) {
+    let spec = spec.clone();
     let mode = spec.mode_by_name(name).unwrap();
     let d = spec.channels.d;
     let s = spec.channels.s;
@@ -132,6 +137,49 @@ fn cubic1_mode_exact() {
 #[test]
 fn cubic2_mode_exact() {
     check_mode("cubic2");
+}
+
+#[test]
+fn every_schedule_that_reads_the_old_values_gives_the_same_pixels() {
+    // A mode's adders regrouped into one or two clock phases (the model allows two). An adder
+    // r += next(r) must read next(r) before that register's own adder writes it: in the same
+    // phase (all read the old values) or a later one. Every such schedule steps the same
+    // forward differences as the reference of `check_mode`, one pixel per phase count.
+    let builtin = Spec::builtin();
+    let mut schedules = 0;
+    for (mi, m) in builtin.modes.iter().enumerate() {
+        let all: Vec<[String; 2]> = m.phases.concat();
+        for split in 0..1u32 << all.len() {
+            let phase = |k: usize| (split >> k) & 1;
+            let reads_old =
+                all.iter()
+                    .enumerate()
+                    .all(|(k, a)| match all.iter().position(|b| b[0] == a[1]) {
+                        Some(j) => phase(j) >= phase(k),
+                        None => true,
+                    });
+            if !reads_old {
+                continue;
+            }
+            let mut spec = builtin.clone();
+            spec.timing.adders = 8;
+            spec.modes[mi].phases = if split == 0 {
+                vec![all.clone()]
+            } else {
+                let mut two = vec![vec![], vec![]];
+                for (k, a) in all.iter().enumerate() {
+                    two[phase(k) as usize].push(a.clone());
+                }
+                two
+            };
+            spec.validate("test").unwrap();
+            check_mode_in(&spec, &m.name);
+            schedules += 1;
+        }
+    }
+    // Each chain of n adders has n + 2 such schedules (one phase; the split after each of
+    // its adders, or before all), over the five modes' chains.
+    assert!(schedules > 20, "{schedules} schedules");
 }
 
 #[test]
@@ -589,4 +637,48 @@ fn frame_clears_every_pixel_written_since_the_last_frame() {
         assert_eq!(chip.frame_buffer(), want.frame_buffer(), "traced {traced}");
         assert_eq!(chip.z_buffer(), want.z_buffer(), "traced {traced}");
     }
+}
+
+#[test]
+fn a_clock_without_a_span_is_idle_only_once_the_stream_has_ended_and_the_front_end_is_empty() {
+    // A span, then TABLE words that wait in the FIFO for the pipeline to drain: after the
+    // last word is on the bus (end of stream from the next clock), the array has no span for
+    // the pipeline's drain clocks while the FIFO still holds words. Those clocks are stalls;
+    // a clock is idle only with the stream ended, the FIFO empty and the decoder idle (as the
+    // clock starts: the snapshot's registered state).
+    let spec = Spec::builtin();
+    let mode = spec.mode_by_name("linear").unwrap();
+    let regs = loadable(&spec, [50.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    let mut e = Enc::new(&spec);
+    e.frame(64, 1).mode(mode.code).tri(&mode, 0, &regs);
+    e.span(&mode, 0, 0, 20, 0, &regs);
+    for i in 0..5 {
+        e.table(i, i);
+    }
+    let mut chip = Chip::new(&spec, 64, 1);
+    let names = ["array.active", "fifo.level", "dec.busy", "bus.eos"];
+    let mut rows = Rows::new(&chip, &names);
+    let r = run(&mut chip, &e.words, &mut rows, None);
+    assert_eq!(r.status.errors, 0, "{}", r.status.describe());
+    let (mut eos_seen, mut idle, mut stall, mut waiting_words_after_eos) = (false, 0, 0, 0);
+    for row in &rows.rows {
+        let (active, level, busy, eos) = (row[0] == 1, row[1], row[2] == 1, row[3] == 1);
+        if !active {
+            if eos_seen && level == 0 && !busy {
+                idle += 1;
+            } else {
+                stall += 1;
+                waiting_words_after_eos += u64::from(eos_seen && level > 0);
+            }
+        }
+        eos_seen |= eos;
+    }
+    assert!(
+        waiting_words_after_eos > 0,
+        "the stream never ends with words waiting"
+    );
+    assert_eq!(
+        (r.counters.idle_clocks, r.counters.stall_clocks),
+        (idle, stall)
+    );
 }
