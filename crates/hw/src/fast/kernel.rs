@@ -52,127 +52,125 @@ fn kernel<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u
     c: &mut Counters,
     k: u64,
 ) {
-    let m = cfg.cmodes[p.act.mode as usize];
-    let (sh_d, sh_s, sh_z) = (cfg.reg_sh[0], cfg.reg_sh[REGS_PER_CHANNEL], cfg.z_sh);
-    let (y, ambient, specular, dz) = (p.act.y, p.act.ambient, m.specular, p.act.dz);
-    let last = u8::from(TWO);
-    let coord = cfg.coord_mask as u32;
     let r = p.act.regs;
-    let mut dr = [r[0], r[1], r[2], r[3]];
-    let mut sr = [r[4], r[5], r[6], r[7]];
-    let (mut x, mut z, mut count, mut ph) = (p.act.x, p.act.z, p.act.count, p.phase);
-    let mut q2 = p.s2;
-    let mut q3 = p.s3;
-    let mut pixels = 0u64;
-    // The writer's counters, kept local so that the loop holds them in registers.
-    let mut wc = Counters::default();
+    let mut l = Local {
+        span: Span {
+            y: p.act.y,
+            ambient: p.act.ambient,
+            specular: cfg.cmodes[p.act.mode as usize].specular,
+            dz: p.act.dz,
+        },
+        dr: [r[0], r[1], r[2], r[3]],
+        sr: [r[4], r[5], r[6], r[7]],
+        x: p.act.x,
+        z: p.act.z,
+        count: p.act.count,
+        ph: p.phase,
+        q2: p.s2,
+        q3: p.s3,
+        pixels: 0,
+        wc: Counters::default(),
+    };
     let mut left = k;
     while left > 0 {
         // A run of whole pixels, at a state between pixels where the loop's pattern repeats:
         // for two phases, phase 0 with the output stage's register empty; for one phase, any
-        // clock (its register holds the last pixel). Each pixel is shaded and written at once
-        // instead of a clock later (the writer's order does not matter: the pixels of one span
-        // have different addresses), except the pipeline's last one or two, which stay in the
-        // pipeline registers as the clock-by-clock loop leaves them.
+        // clock (its register holds the last pixel).
         let bulk = if TWO {
-            ph == 0 && !q2.valid && left >= 4
+            l.ph == 0 && !l.q2.valid && left >= 4
         } else {
-            q2.valid && left >= 2
+            l.q2.valid && left >= 2
         };
         if bulk {
-            if q3.valid {
-                write_pixel(mem, q3.x, q3.y, q3.zq, q3.pix, &mut wc);
-            }
-            // Clocks of the run; the pixels the array starts in it; the ones written in it.
-            let clocks = if TWO { left & !1 } else { left };
-            let started = if TWO { clocks / 2 } else { clocks };
-            let direct = if TWO { started - 1 } else { started - 2 };
-            if !TWO {
-                // The register's pixel: shaded and written now.
-                let s = q2;
-                let (_, _, pix, zq) = output(cfg, table, s.fd, s.fs, s.z, s.specular, s.ambient);
-                write_pixel(mem, s.x, s.y, zq, pix, &mut wc);
-            }
-            let base = y as usize * mem.w as usize + x as usize;
-            let end = base + direct as usize;
-            let a = Aligned::new(cfg, ambient);
-            let (zrow, frow) = (&mut mem.zbuf[base..end], &mut mem.fb[base..end]);
-            let regs = (&mut dr, &mut sr, &mut z, dz);
-            let written = match (specular, cfg.aligned_builtin) {
-                (true, true) => {
-                    run_aligned::<TWO, true, true, D0, S0, D1, S1>(&a, table, zrow, frow, regs)
-                }
-                (true, false) => {
-                    run_aligned::<TWO, true, false, D0, S0, D1, S1>(&a, table, zrow, frow, regs)
-                }
-                (false, true) => {
-                    run_aligned::<TWO, false, true, D0, S0, D1, S1>(&a, table, zrow, frow, regs)
-                }
-                (false, false) => {
-                    run_aligned::<TWO, false, false, D0, S0, D1, S1>(&a, table, zrow, frow, regs)
-                }
-            };
-            wc.pixels_written += written;
-            wc.depth_fail += direct - written;
-            x = (x + direct as u32) & coord;
-            // The run's last pixel (two phases) or last two (one phase): into the output
-            // stage's register and on to the writer's, as the clocks leave them.
-            let (pix, zq) = {
-                let (_, _, pix, zq) = output(cfg, table, dr[0], sr[0], z, specular, ambient);
-                (pix, zq)
-            };
-            q3 = Stage3 {
-                valid: true,
-                x,
-                y,
-                zq,
-                pix,
-            };
-            q2 = Stage2 {
-                valid: false,
-                x,
-                y,
-                z,
-                fd: dr[0],
-                fs: sr[0],
-                specular,
-                ambient,
-            };
-            step_channel(&mut dr, D0, sh_d);
-            step_channel(&mut sr, S0, sh_s);
-            if TWO {
-                step_channel(&mut dr, D1, sh_d);
-                step_channel(&mut sr, S1, sh_s);
-            }
-            x = (x + 1) & coord;
-            z = wrap_add(z, dz, sh_z);
-            if !TWO {
-                q2.valid = true;
-                q2.x = x;
-                q2.z = z;
-                q2.fd = dr[0];
-                q2.fs = sr[0];
-                step_channel(&mut dr, D0, sh_d);
-                step_channel(&mut sr, S0, sh_s);
-                x = (x + 1) & coord;
-                z = wrap_add(z, dz, sh_z);
-            }
-            pixels += started;
-            count -= started as u32;
-            left -= clocks;
-            continue;
+            left -= l.pixel_run::<TWO, D0, S0, D1, S1>(cfg, table, mem, left);
+        } else {
+            l.clock::<TWO, D0, S0, D1, S1>(cfg, table, mem);
+            left -= 1;
         }
-        // One clock: the pipeline registers may still hold the last span's pixels, so each
-        // carries its own y, mode and ambient (as in the stage functions).
-        left -= 1;
+    }
+    let (dr, sr) = (l.dr, l.sr);
+    p.act.regs = [dr[0], dr[1], dr[2], dr[3], sr[0], sr[1], sr[2], sr[3]];
+    p.act.x = l.x;
+    p.act.z = l.z;
+    p.act.count = l.count;
+    p.phase = l.ph;
+    p.s2 = l.q2;
+    p.s3 = l.q3;
+    c.busy_clocks += k;
+    c.pixels += l.pixels;
+    c.pixels_written += l.wc.pixels_written;
+    c.depth_fail += l.wc.depth_fail;
+}
+
+/// What stays fixed over one span.
+#[derive(Clone, Copy)]
+struct Span {
+    y: u32,
+    ambient: u32,
+    specular: bool,
+    dz: i64,
+}
+
+/// The span's registers and the two pipeline registers as the kernel's locals (the loop keeps
+/// them, and the writer's counters, in machine registers).
+struct Local {
+    span: Span,
+    dr: [i64; 4],
+    sr: [i64; 4],
+    x: u32,
+    z: i64,
+    count: u32,
+    ph: u8,
+    q2: Stage2,
+    q3: Stage3,
+    pixels: u64,
+    wc: Counters,
+}
+
+impl Local {
+    /// The adders of phase `ph` and, after a pixel's last phase, the span unit's step.
+    #[inline(always)]
+    fn step<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u8>(
+        &mut self,
+        cfg: &Cfg,
+    ) {
+        let (sh_d, sh_s) = (cfg.reg_sh[0], cfg.reg_sh[REGS_PER_CHANNEL]);
+        if TWO && self.ph == 1 {
+            step_channel(&mut self.dr, D1, sh_d);
+            step_channel(&mut self.sr, S1, sh_s);
+        } else {
+            step_channel(&mut self.dr, D0, sh_d);
+            step_channel(&mut self.sr, S0, sh_s);
+        }
+        if self.ph == u8::from(TWO) {
+            self.ph = 0;
+            self.x = (self.x + 1) & cfg.coord_mask as u32;
+            self.z = wrap_add(self.z, self.span.dz, cfg.z_sh);
+            self.count -= 1;
+        } else {
+            self.ph += 1;
+        }
+    }
+
+    /// One clock of the writer, the output stage and the array. The pipeline registers may
+    /// still hold the last span's pixels, so each carries its own y, mode and ambient (as in
+    /// the stage functions).
+    #[inline(always)]
+    fn clock<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u8>(
+        &mut self,
+        cfg: &Cfg,
+        table: &[u32],
+        mem: &mut Mem,
+    ) {
+        let q3 = self.q3;
         if q3.valid {
-            write_pixel(mem, q3.x, q3.y, q3.zq, q3.pix, &mut wc);
+            write_pixel(mem, q3.x, q3.y, q3.zq, q3.pix, &mut self.wc);
         }
-        q3.valid = q2.valid;
-        if q2.valid {
-            let s = q2;
+        self.q3.valid = self.q2.valid;
+        if self.q2.valid {
+            let s = self.q2;
             let (_, _, pix, zq) = output(cfg, table, s.fd, s.fs, s.z, s.specular, s.ambient);
-            q3 = Stage3 {
+            self.q3 = Stage3 {
                 valid: true,
                 x: s.x,
                 y: s.y,
@@ -180,47 +178,120 @@ fn kernel<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u
                 pix,
             };
         }
-        q2.valid = ph == 0;
-        if ph == 0 {
-            q2 = Stage2 {
-                valid: true,
-                x,
-                y,
-                z,
-                fd: dr[0],
-                fs: sr[0],
-                specular,
-                ambient,
-            };
-            pixels += 1;
+        self.q2.valid = self.ph == 0;
+        if self.ph == 0 {
+            self.q2 = self.stage2(true);
+            self.pixels += 1;
         }
-        if TWO && ph == 1 {
-            step_channel(&mut dr, D1, sh_d);
-            step_channel(&mut sr, S1, sh_s);
-        } else {
-            step_channel(&mut dr, D0, sh_d);
-            step_channel(&mut sr, S0, sh_s);
-        }
-        if ph == last {
-            ph = 0;
-            x = (x + 1) & coord;
-            z = wrap_add(z, dz, sh_z);
-            count -= 1;
-        } else {
-            ph += 1;
+        self.step::<TWO, D0, S0, D1, S1>(cfg);
+    }
+
+    /// The output stage's register holding the array's current pixel.
+    #[inline(always)]
+    fn stage2(&self, valid: bool) -> Stage2 {
+        Stage2 {
+            valid,
+            x: self.x,
+            y: self.span.y,
+            z: self.z,
+            fd: self.dr[0],
+            fs: self.sr[0],
+            specular: self.span.specular,
+            ambient: self.span.ambient,
         }
     }
-    p.act.regs = [dr[0], dr[1], dr[2], dr[3], sr[0], sr[1], sr[2], sr[3]];
-    p.act.x = x;
-    p.act.z = z;
-    p.act.count = count;
-    p.phase = ph;
-    p.s2 = q2;
-    p.s3 = q3;
-    c.busy_clocks += k;
-    c.pixels += pixels;
-    c.pixels_written += wc.pixels_written;
-    c.depth_fail += wc.depth_fail;
+
+    /// A run of whole pixels over up to `left` clocks, from a state where the loop's pattern
+    /// repeats; returns the clocks run. Each pixel is shaded and written at once instead of a
+    /// clock later (the writer's order does not matter: the pixels of one span have different
+    /// addresses), except the pipeline's last one or two, which stay in the pipeline registers
+    /// as the clock-by-clock loop leaves them.
+    #[inline(always)]
+    fn pixel_run<const TWO: bool, const D0: u8, const S0: u8, const D1: u8, const S1: u8>(
+        &mut self,
+        cfg: &Cfg,
+        table: &[u32],
+        mem: &mut Mem,
+        left: u64,
+    ) -> u64 {
+        let q3 = self.q3;
+        if q3.valid {
+            write_pixel(mem, q3.x, q3.y, q3.zq, q3.pix, &mut self.wc);
+        }
+        // Clocks of the run; the pixels the array starts in it; the ones written in it.
+        let clocks = if TWO { left & !1 } else { left };
+        let started = if TWO { clocks / 2 } else { clocks };
+        let direct = if TWO { started - 1 } else { started - 2 };
+        if !TWO {
+            // The register's pixel: shaded and written now.
+            let s = self.q2;
+            let (_, _, pix, zq) = output(cfg, table, s.fd, s.fs, s.z, s.specular, s.ambient);
+            write_pixel(mem, s.x, s.y, zq, pix, &mut self.wc);
+        }
+        let sp = self.span;
+        let base = sp.y as usize * mem.w as usize + self.x as usize;
+        let end = base + direct as usize;
+        let a = Aligned::new(cfg, sp.ambient);
+        let (zrow, frow) = (&mut mem.zbuf[base..end], &mut mem.fb[base..end]);
+        let regs = (&mut self.dr, &mut self.sr, &mut self.z, sp.dz);
+        let written = match (sp.specular, cfg.aligned_builtin) {
+            (true, true) => {
+                run_aligned::<TWO, true, true, D0, S0, D1, S1>(&a, table, zrow, frow, regs)
+            }
+            (true, false) => {
+                run_aligned::<TWO, true, false, D0, S0, D1, S1>(&a, table, zrow, frow, regs)
+            }
+            (false, true) => {
+                run_aligned::<TWO, false, true, D0, S0, D1, S1>(&a, table, zrow, frow, regs)
+            }
+            (false, false) => {
+                run_aligned::<TWO, false, false, D0, S0, D1, S1>(&a, table, zrow, frow, regs)
+            }
+        };
+        self.wc.pixels_written += written;
+        self.wc.depth_fail += direct - written;
+        self.x = (self.x + direct as u32) & cfg.coord_mask as u32;
+        // The run's last pixel (two phases) or last two (one phase): into the output stage's
+        // register and on to the writer's, as the clocks leave them.
+        let (_, _, pix, zq) = output(
+            cfg,
+            table,
+            self.dr[0],
+            self.sr[0],
+            self.z,
+            sp.specular,
+            sp.ambient,
+        );
+        self.q3 = Stage3 {
+            valid: true,
+            x: self.x,
+            y: sp.y,
+            zq,
+            pix,
+        };
+        self.q2 = self.stage2(false);
+        // The array's clocks of that pixel (two phases: both; one phase: its one, then the
+        // next pixel's into the output stage's register).
+        let (sh_d, sh_s, coord) = (cfg.reg_sh[0], cfg.reg_sh[REGS_PER_CHANNEL], cfg.coord_mask);
+        step_channel(&mut self.dr, D0, sh_d);
+        step_channel(&mut self.sr, S0, sh_s);
+        if TWO {
+            step_channel(&mut self.dr, D1, sh_d);
+            step_channel(&mut self.sr, S1, sh_s);
+        }
+        self.x = (self.x + 1) & coord as u32;
+        self.z = wrap_add(self.z, sp.dz, cfg.z_sh);
+        if !TWO {
+            self.q2 = self.stage2(true);
+            step_channel(&mut self.dr, D0, sh_d);
+            step_channel(&mut self.sr, S0, sh_s);
+            self.x = (self.x + 1) & coord as u32;
+            self.z = wrap_add(self.z, sp.dz, cfg.z_sh);
+        }
+        self.pixels += started;
+        self.count -= started as u32;
+        clocks
+    }
 }
 
 /// The output stage's constants for registers held left-aligned in 64 bits (a register of
