@@ -80,11 +80,26 @@ fn six_adders() -> Spec {
     spec
 }
 
+/// The built-in spec with the two-channel quadratic in two clocks, channel d's adders in the
+/// first and s's in the second: another pattern with no compiled copy.
+fn quad2_in_two_clocks() -> Spec {
+    let mut spec = Spec::builtin();
+    let m = spec.modes.iter_mut().find(|m| m.name == "quad2").unwrap();
+    let (d, s) = m
+        .phases
+        .concat()
+        .into_iter()
+        .partition(|a| a[0].starts_with("d."));
+    m.phases = vec![d, s];
+    spec.validate("test").unwrap();
+    spec
+}
+
 #[test]
 fn every_builtin_scene_and_method() {
     // The built-in queue and FIFO; the smallest queue and a FIFO not a power of two; another
     // output stage (a smaller power table: the kernel's copy without the built-in constants
-    // compiled in); six adders (an adder pattern without a kernel copy).
+    // compiled in); two adder patterns without a kernel copy (the clock's stage functions).
     let mut table_11 = Spec::builtin();
     table_11.output.table_addr_bits = 11;
     table_11.validate("test").unwrap();
@@ -93,6 +108,7 @@ fn every_builtin_scene_and_method() {
         (spec_with(1, 5), "queue 1 fifo 5"),
         (table_11, "table_addr_bits 11"),
         (six_adders(), "six adders"),
+        (quad2_in_two_clocks(), "quad2 in two clocks"),
     ] {
         for (name, _) in shadelsi_scene::builtin_list() {
             let scene = shadelsi_scene::builtin(name).unwrap();
