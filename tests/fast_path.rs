@@ -95,25 +95,39 @@ fn quad2_in_two_clocks() -> Spec {
     spec
 }
 
+/// The built-in spec with no mode adding the power table's entry (the kernel's copies without
+/// the table, for the two-channel modes' adder patterns too).
+fn without_power_table() -> Spec {
+    let mut spec = Spec::builtin();
+    spec.modes.iter_mut().for_each(|m| m.specular_table = false);
+    spec.validate("test").unwrap();
+    spec
+}
+
 #[test]
 fn every_builtin_scene_and_method() {
     // The built-in queue and FIFO; the smallest queue and a FIFO not a power of two; another
     // output stage (a smaller power table: the kernel's copy without the built-in constants
-    // compiled in); two adder patterns without a kernel copy (the clock's stage functions).
+    // compiled in); two adder patterns without a kernel copy (the clock's stage functions); no
+    // mode with the power table (the built-in spec's streams, whose two-channel modes then
+    // run the kernel's copies without the table).
     let mut table_11 = Spec::builtin();
     table_11.output.table_addr_bits = 11;
     table_11.validate("test").unwrap();
-    for (spec, what) in [
-        (Spec::builtin(), "built-in"),
-        (spec_with(1, 5), "queue 1 fifo 5"),
-        (table_11, "table_addr_bits 11"),
-        (six_adders(), "six adders"),
-        (quad2_in_two_clocks(), "quad2 in two clocks"),
+    let builtin = Spec::builtin();
+    for (spec, set_up_for, what) in [
+        (Spec::builtin(), None, "built-in"),
+        (spec_with(1, 5), None, "queue 1 fifo 5"),
+        (table_11, None, "table_addr_bits 11"),
+        (six_adders(), None, "six adders"),
+        (quad2_in_two_clocks(), None, "quad2 in two clocks"),
+        (without_power_table(), Some(&builtin), "no power table"),
     ] {
         for (name, _) in shadelsi_scene::builtin_list() {
             let scene = shadelsi_scene::builtin(name).unwrap();
             for m in Method::ALL {
-                let s = setup(&spec, &scene, m, SetupOptions::default()).unwrap();
+                let stream_spec = set_up_for.unwrap_or(&spec);
+                let s = setup(stream_spec, &scene, m, SetupOptions::default()).unwrap();
                 let size = (scene.width, scene.height);
                 let chip = check_both(&spec, &s.words, size, &format!("{what}: {name} {m}"));
                 assert!(chip.done());
