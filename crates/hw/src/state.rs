@@ -122,8 +122,11 @@ pub(crate) struct Comb {
 /// Everything a clock of the chip changes: the pipeline registers, the decoder (state,
 /// assembly register, pending bank, power-table pointer), the FIFO, the span queue, the power
 /// table, the frame registers, the frame and z memories, the counters, the status register,
-/// and the last clock's combinational values. Compared whole by `PartialEq`.
-#[derive(Clone, PartialEq, Eq)]
+/// and the last clock's combinational values. Compared whole by `PartialEq`, every field; the
+/// FIFO as the words it holds (its head, level and those words in order), not the slots of its
+/// ring that hold words already decoded, which nothing reads (the fast path's decoder takes
+/// some words straight from the host, so those slots never see them).
+#[derive(Clone)]
 pub struct ChipState {
     /// The array's active bank and the two pipeline registers.
     pub(crate) p: Pipe,
@@ -157,7 +160,54 @@ pub struct ChipState {
     pub(crate) comb: Comb,
 }
 
+impl PartialEq for ChipState {
+    fn eq(&self, o: &ChipState) -> bool {
+        // Every field by name, so that a new one cannot be left out of the comparison.
+        let ChipState {
+            p,
+            fifo,
+            fifo_head,
+            fifo_len,
+            dec,
+            acc,
+            pend,
+            queue,
+            q_head,
+            q_len,
+            table,
+            tptr,
+            frame_w,
+            frame_h,
+            fb,
+            zbuf,
+            dirty,
+            eos_seen,
+            counters,
+            status,
+            comb,
+        } = self;
+        *p == o.p
+            && fifo.len() == o.fifo.len()
+            && (*fifo_head, *fifo_len) == (o.fifo_head, o.fifo_len)
+            && self.fifo_words().eq(o.fifo_words())
+            && (*dec, *acc, *pend) == (o.dec, o.acc, o.pend)
+            && (queue, *q_head, *q_len) == (&o.queue, o.q_head, o.q_len)
+            && (table, *tptr) == (&o.table, o.tptr)
+            && (*frame_w, *frame_h, fb, zbuf) == (o.frame_w, o.frame_h, &o.fb, &o.zbuf)
+            && (dirty, *eos_seen) == (&o.dirty, o.eos_seen)
+            && (*counters, *status, *comb) == (o.counters, o.status, o.comb)
+    }
+}
+
+impl Eq for ChipState {}
+
 impl ChipState {
+    /// The words in the FIFO, oldest first.
+    fn fifo_words(&self) -> impl Iterator<Item = u64> + '_ {
+        let d = self.fifo.len();
+        (0..self.fifo_len).map(move |i| self.fifo[(self.fifo_head + i) % d])
+    }
+
     /// The power-on state of a chip with a FIFO of `fifo` words, a span queue of `queue`
     /// entries, a power table of `table` entries and a memory of `mem_w` x `mem_h` pixels.
     pub(crate) fn power_on(
@@ -250,7 +300,7 @@ impl std::fmt::Debug for ChipState {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("ChipState")
             .field("p", &self.p)
-            .field("fifo", &self.fifo)
+            .field("fifo", &self.fifo_words().collect::<Vec<u64>>())
             .field("fifo_head", &self.fifo_head)
             .field("fifo_len", &self.fifo_len)
             .field("dec", &self.dec)

@@ -223,12 +223,12 @@ impl Driver<'_> {
         if b > 0 {
             // The b clocks: the FIFO took a word in each but the first when it started full.
             let pushed = b - starts_full;
-            // The last words pushed, up to a ring's worth, into their slots (the ring in at
-            // most two pieces): the words still in the FIFO, and in the slots the decoder has
-            // emptied the words the clock-by-clock FIFO leaves there.
-            let first = pushed.saturating_sub(d);
-            let src = &self.words[self.next + first..self.next + pushed];
-            let s = ring(head + l0 + first, d);
+            // The words still in the FIFO at the end, from the slot after the last kept one
+            // (the ring in at most two pieces). The slots the decoder emptied keep what they
+            // held: not the FIFO's state (see `ChipState`'s equality).
+            let first = b.max(l0);
+            let src = &self.words[self.next + first - l0..self.next + pushed];
+            let s = ring(head + first, d);
             let (a, rest) = src.split_at(src.len().min(d - s));
             for (slot, &w) in chip.st.fifo[s..s + a.len()].iter_mut().zip(a) {
                 *slot = w & bus_mask;
