@@ -52,7 +52,7 @@ fn model_rate(spec: &Spec, mem: (u32, u32), words: &[u64], stepped: bool) -> (u6
     let mut d = Driver::new(words);
     let t = Instant::now();
     if stepped {
-        d.run_stepped(&mut chip, u64::MAX);
+        d.run_stepped(&mut chip, &mut shadelsi_hw::NoProbe, u64::MAX);
     } else {
         d.run(&mut chip, &mut NoProbe, u64::MAX);
     }
