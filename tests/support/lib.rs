@@ -2,6 +2,8 @@
 //! setup and the model. Depends on every library crate; nothing depends on it.
 
 use shadelsi_hw::{run, Chip, NoProbe, RunResult};
+use shadelsi_reference::compare::{model_coverage, ImageDiff};
+use shadelsi_reference::RefMethod;
 use shadelsi_scene::ScreenScene;
 use shadelsi_setup::{setup, Method, Setup, SetupOptions};
 use shadelsi_spec::Spec;
@@ -13,3 +15,33 @@ pub fn simulate(spec: &Spec, scene: &ScreenScene, method: Method) -> (Setup, Run
     let r = run(&mut chip, &s.words, &mut NoProbe, None);
     (s, r, chip.frame_buffer().to_vec())
 }
+
+/// What `shadelsi compare` does: the model's frame buffer and coverage
+/// ([`model_coverage`]) against the f64 reference of `against`, with the run's totals and the
+/// model's frame buffer.
+pub fn compare(
+    spec: &Spec,
+    scene: &ScreenScene,
+    method: Method,
+    against: RefMethod,
+) -> (ImageDiff, RunResult, Vec<u8>) {
+    let reference = shadelsi_reference::render(scene, against, spec.depth.zbuf_bits);
+    let s = setup(
+        spec,
+        scene,
+        method,
+        SetupOptions {
+            skip_triangles: true,
+            ..Default::default()
+        },
+    )
+    .expect("setup");
+    let mut chip = Chip::new(spec, scene.width, scene.height);
+    let r = run(&mut chip, &s.words, &mut NoProbe, None);
+    let covered = model_coverage(chip.frame_buffer(), chip.z_buffer(), &reference);
+    let fb = chip.frame_buffer().to_vec();
+    (ImageDiff::between(&fb, &covered, &reference), r, fb)
+}
+
+pub mod corpus;
+pub mod golden;

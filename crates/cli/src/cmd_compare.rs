@@ -5,7 +5,7 @@
 use crate::common::{write_atomic, write_png_rgb, Common, Failed};
 use crate::sim::{do_setup, simulate_plain};
 use anyhow::{anyhow, Result};
-use shadelsi_reference::compare::{heatmap, ImageDiff};
+use shadelsi_reference::compare::{heatmap, model_coverage, ImageDiff};
 use shadelsi_reference::{render, RefImage, RefMethod};
 use shadelsi_setup::{Method, SetupOptions};
 use shadelsi_spec::Spec;
@@ -47,10 +47,7 @@ pub struct ModelImage {
     pub truncated: bool,
 }
 
-/// Run the model. A pixel counts as written when its frame-buffer or z-buffer entry is nonzero
-/// (both start at 0). A write of pixel 0 at stored depth 0 leaves no trace; where the
-/// reference has exactly that (covered, pixel 0, depth 0) the two cannot be told apart and the
-/// model is taken to agree.
+/// Run the model; its coverage is [`model_coverage`].
 pub fn run_model(
     spec: &Spec,
     scene: &shadelsi_scene::ScreenScene,
@@ -69,13 +66,7 @@ pub fn run_model(
     let (chip, r) = simulate_plain(spec, scene, &s);
     let fb = chip.frame_buffer();
     let zb = chip.z_buffer();
-    let covered = (0..fb.len())
-        .map(|k| {
-            fb[k] != 0
-                || zb[k] != 0
-                || (reference.covered[k] && reference.pixels[k] == 0 && reference.depth[k] == 0)
-        })
-        .collect();
+    let covered = model_coverage(fb, zb, reference);
     Ok(ModelImage {
         pixels: fb.to_vec(),
         covered,

@@ -115,6 +115,20 @@ impl ImageDiff {
     }
 }
 
+/// Which pixels the model wrote, from its frame buffer and z-buffer (both start at 0): a pixel
+/// counts as written when either entry is nonzero. A write of pixel 0 at stored depth 0 leaves
+/// no trace; where the reference has exactly that (covered, pixel 0, depth 0) the two cannot be
+/// told apart and the model is taken to agree. `compare` and the corpus tests use this.
+pub fn model_coverage(frame: &[u8], zbuf: &[u32], reference: &RefImage) -> Vec<bool> {
+    (0..frame.len())
+        .map(|k| {
+            frame[k] != 0
+                || zbuf[k] != 0
+                || (reference.covered[k] && reference.pixels[k] == 0 && reference.depth[k] == 0)
+        })
+        .collect()
+}
+
 /// The heat-map colour of an error of `e` LSB: black for 0, then dark blue (1), blue, cyan,
 /// green, yellow, red and white at 64 LSB and above, on a log2 scale.
 pub fn error_colour(e: u32) -> [u8; 3] {
