@@ -627,8 +627,8 @@ fn edge_cases_and_random_streams_match_under_both_simulators() {
 
 /// Another spec: a FIFO depth that is not a power of two, narrower and unequal channels (so
 /// the time-multiplexed cubic2 adders sign-extend the narrower channel), a narrower depth
-/// register and z key, a smaller power table, more output guard bits. Its RTL must lint clean
-/// and match its own model.
+/// register and z key, a smaller power table without interpolation, more output guard bits.
+/// Its RTL must lint clean and match its own model.
 #[test]
 fn another_spec_generates_rtl_that_matches_its_model() {
     let mut v: Value = serde_json::from_str(shadelsi_spec::BUILTIN_JSON).unwrap();
@@ -641,6 +641,8 @@ fn another_spec_generates_rtl_that_matches_its_model() {
         serde_json::json!({"d": [32, 32, 44, 44], "s": [32, 32, 46, 46], "z": 32, "dz": 44});
     v["output"]["table_addr_bits"] = 10.into();
     v["output"]["frac"] = 5.into();
+    // The nearest table entry, without the built-in spec's interpolation.
+    v["output"]["table_interp_bits"] = 0.into();
     let spec = Spec::parse(&v.to_string(), "variant.json").unwrap_or_else(|e| panic!("{e}"));
     let f = build_for(spec.clone(), "variant").unwrap_or_else(|e| panic!("{e}"));
     let text = &f.rtl.files[0].text;

@@ -16,8 +16,8 @@ fn main() {
     .unwrap();
     writeln!(
         s,
-        "pub(crate) const BUILTIN_ALIGNED: OutputShifts = OutputShifts {{ fd_shift: {}, fs_shift: {}, z_shift: {}, tap_max: {}, table_max: {}, table_shift: {}, half: {}, out_shift: {}, pix_max: {}, zq_max: {} }};",
-        a.fd_shift, a.fs_shift, a.z_shift, a.tap_max, a.table_max, a.table_shift, a.half, a.out_shift, a.pix_max, a.zq_max
+        "pub(crate) const BUILTIN_ALIGNED: OutputShifts = OutputShifts {{ fd_shift: {}, fs_shift: {}, interp: {}, z_shift: {}, tap_max: {}, table_max: {}, table_shift: {}, half: {}, out_shift: {}, pix_max: {}, zq_max: {} }};",
+        a.fd_shift, a.fs_shift, a.interp, a.z_shift, a.tap_max, a.table_max, a.table_shift, a.half, a.out_shift, a.pix_max, a.zq_max
     )
     .unwrap();
     let out =

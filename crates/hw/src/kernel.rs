@@ -270,7 +270,7 @@ impl Aligned {
         let tap = (fd >> k.fd_shift).max(0).min(k.tap_max);
         let specv = if SPEC {
             let t = ((fs >> k.fs_shift) + 1) >> 1;
-            table[t.max(0).min(k.table_max) as usize]
+            crate::table_lookup(table, t, k.table_max, k.interp).1
         } else {
             0
         };

@@ -284,6 +284,28 @@ fn stage3(p: &Pipe, m: &mut Mem, c: &mut Counters) -> (bool, bool) {
     (false, true)
 }
 
+/// The power table at address `t` (N.H at `interp` fraction bits below the table's
+/// `table_max` = 2^table_addr_bits steps, rounded): clamped to 0..=table_max << interp, the
+/// entry at `i = t >> interp` interpolated toward entry i + 1 by the weight `w = t mod
+/// 2^interp`, `e_i + round_half_up((e_(i+1) - e_i) w / 2^interp)` (the two entries are in the
+/// table's two banks, read in the same clock). Returns (i, the entry).
+#[inline(always)]
+pub(crate) fn table_lookup(table: &[u32], t: i64, table_max: i64, interp: u32) -> (u32, u32) {
+    let t = t.max(0).min(table_max << interp);
+    let i = (t >> interp) as usize;
+    let e0 = table[i];
+    if interp == 0 {
+        return (i as u32, e0);
+    }
+    let w = t & ((1 << interp) - 1);
+    if w == 0 {
+        return (i as u32, e0);
+    }
+    let e1 = table[i + 1] as i64;
+    let d = ((e1 - e0 as i64) * w + (1 << (interp - 1))) >> interp;
+    (i as u32, (e0 as i64 + d) as u32)
+}
+
 /// The output stage's arithmetic: table address, table entry, pixel and z-buffer key.
 #[inline(always)]
 fn output(
@@ -303,8 +325,7 @@ fn output(
     let (mut idx, mut specv) = (0u32, 0u32);
     if specular {
         let t = ((fs >> cfg.out.fs_shift) + 1) >> 1;
-        idx = t.clamp(0, cfg.out.table_max) as u32;
-        specv = table[idx as usize];
+        (idx, specv) = table_lookup(table, t, cfg.out.table_max, cfg.out.interp);
     }
     let sum = ambient as i64 + tap + ((specv as i64) << cfg.out.table_shift);
     let pix =

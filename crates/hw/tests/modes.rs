@@ -44,9 +44,19 @@ fn out_pixel(spec: &Spec, fd: i64, fs: Option<i64>, ambient: i64, table: &[u32])
     let tap = tap.min((1 << (o.pixel_bits + 1 + o.frac)) - 1);
     let spec_term = match fs {
         Some(fs) => {
-            let t = fs >> (spec.channels.s.frac - o.table_addr_bits - 1);
-            let idx = ((t + 1) >> 1).clamp(0, 1 << o.table_addr_bits);
-            (table[idx as usize] as i64) << (o.frac - o.table_frac)
+            // Address at table_addr_bits + table_interp_bits fraction bits, rounded; linear
+            // interpolation between the two entries around it.
+            let f = o.table_interp_bits;
+            let t = fs >> (spec.channels.s.frac - o.table_addr_bits - f - 1);
+            let t = ((t + 1) >> 1).clamp(0, (1 << o.table_addr_bits) << f);
+            let (i, w) = ((t >> f) as usize, t & ((1 << f) - 1));
+            let e0 = table[i] as i64;
+            let e = if w == 0 {
+                e0
+            } else {
+                e0 + (((table[i + 1] as i64 - e0) * w + (1 << (f - 1))) >> f)
+            };
+            e << (o.frac - o.table_frac)
         }
         None => 0,
     };

@@ -96,6 +96,8 @@ pub struct Params {
     pub tap_w: u32,
     pub fd_shift: u32,
     pub fs_shift: u32,
+    /// Fraction bits of the table address (`output.table_interp_bits`): linear interpolation.
+    pub interp: u32,
     pub table_shift: u32,
     /// Width of the output-stage sum (the spec's sum width plus one bit for the rounding half).
     pub sum_w: u32,
@@ -181,12 +183,12 @@ impl Params {
             return bad("depth.zbuf_bits must be below depth.width".into());
         }
         let fd_shift = spec.channels.d.frac - o.frac;
-        let fs_shift = spec.channels.s.frac - o.table_addr_bits - 1;
+        let fs_shift = spec.channels.s.frac - o.table_addr_bits - o.table_interp_bits - 1;
         if tap_w >= spec.channels.d.width {
             return bad("the diffuse tap is as wide as channel d".into());
         }
         let tab_idx_w = o.table_index_bits();
-        if tab_idx_w > spec.channels.s.width {
+        if tab_idx_w + o.table_interp_bits > spec.channels.s.width {
             return bad("the table index is wider than channel s".into());
         }
         let sum_w = o.sum_width() + 1;
@@ -299,6 +301,7 @@ impl Params {
             tap_w,
             fd_shift,
             fs_shift,
+            interp: o.table_interp_bits,
             table_shift,
             sum_w,
             left_w,

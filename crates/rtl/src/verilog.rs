@@ -206,8 +206,11 @@ pub fn chip(p: &Params) -> String {
         w,
         "FS_SHIFT",
         p.fs_shift,
-        "channels.s.frac - output.table_addr_bits - 1",
+        "channels.s.frac - output.table_addr_bits - output.table_interp_bits - 1",
     );
+    if p.interp > 0 {
+        lp(w, "INTERP", p.interp, "output.table_interp_bits");
+    }
     lp(
         w,
         "TAB_IDX_W",
@@ -326,9 +329,28 @@ pub fn chip(p: &Params) -> String {
         w,
         "TAB_MAX_SX",
         "S_W+1",
-        slit(p.reg_w[Params::f_reg(1)] + 1, p.tab_max.into()),
-        "largest table index, as a wide signed value",
+        slit(
+            p.reg_w[Params::f_reg(1)] + 1,
+            u64::from(p.tab_max) << p.interp,
+        ),
+        "largest table address (index and interpolation weight), as a wide signed value",
     );
+    if p.interp > 0 {
+        sized(
+            w,
+            "TAB_AMAX",
+            "TAB_IDX_W+INTERP",
+            lit(p.tab_idx_w + p.interp, u64::from(p.tab_max) << p.interp),
+            "largest table address",
+        );
+        ssized(
+            w,
+            "TAB_HALF",
+            "TAB_E_W+INTERP+3",
+            slit(p.tab_e_w + p.interp + 3, 1 << (p.interp - 1)),
+            "rounding half of the interpolation product",
+        );
+    }
     let tap_max = (1u64 << p.tap_w) - 1;
     sized(
         w,
@@ -1106,6 +1128,33 @@ pub fn chip(p: &Params) -> String {
         "spec_v".to_string()
     };
     let entry_w = p.tab_e_w + p.table_shift;
+    // The table address at INTERP fraction bits below the index, clamped; with INTERP > 0
+    // the entry is interpolated linearly toward the next one (table_lookup in the model).
+    let (tab_addr, tab_entry) = if p.interp == 0 {
+        (
+            "  wire [TAB_IDX_W-1:0] tab_idx = fs_r[S_W] ? {TAB_IDX_W{1'b0}} :
+                                 (fs_r > TAB_MAX_SX) ? TAB_MAX : fs_r[TAB_IDX_W-1:0];"
+                .to_string(),
+            "  wire [TAB_E_W-1:0] tab_e = tab_q;
+  wire _unused_tab_q1 = &{1'b0, tab_q1, 1'b0}; // the next entry: no interpolation"
+                .to_string(),
+        )
+    } else {
+        (
+            "  wire [TAB_IDX_W+INTERP-1:0] tab_addr = fs_r[S_W] ? {(TAB_IDX_W+INTERP){1'b0}} :
+                                 (fs_r > TAB_MAX_SX) ? TAB_AMAX : fs_r[TAB_IDX_W+INTERP-1:0];
+  wire [TAB_IDX_W-1:0] tab_idx = tab_addr[TAB_IDX_W+INTERP-1:INTERP];
+  wire [INTERP-1:0] tab_w = tab_addr[INTERP-1:0];"
+                .to_string(),
+            "  // e_i + round_half_up((e_(i+1) - e_i) w / 2^INTERP); the sum is back in 0..2^TAB_E_W.
+  wire signed [TAB_E_W+1:0] tab_dif = $signed({2'b00, tab_q1}) - $signed({2'b00, tab_q});
+  wire signed [TAB_E_W+INTERP+2:0] tab_prod = tab_dif * $signed({1'b0, tab_w});
+  wire signed [TAB_E_W+INTERP+2:0] tab_rnd = (tab_prod + TAB_HALF) >>> INTERP;
+  wire [TAB_E_W-1:0] tab_e = (tab_w == {INTERP{1'b0}}) ? tab_q : tab_q + tab_rnd[TAB_E_W-1:0];
+  wire _unused_tab_rnd = &{1'b0, tab_rnd, 1'b0}; // its top bits are the sign of the step"
+                .to_string(),
+        )
+    };
     writeln!(
         w,
         "
@@ -1119,9 +1168,9 @@ pub fn chip(p: &Params) -> String {
   wire signed [S_W-1:0] fs_shr = $signed(s2_fs) >>> FS_SHIFT;
   wire signed [S_W:0] fs_x = {{fs_shr[S_W-1], fs_shr}};
   wire signed [S_W:0] fs_r = (fs_x + ONE_SX) >>> 1;
-  wire [TAB_IDX_W-1:0] tab_idx = fs_r[S_W] ? {{TAB_IDX_W{{1'b0}}}} :
-                                 (fs_r > TAB_MAX_SX) ? TAB_MAX : fs_r[TAB_IDX_W-1:0];
+{tab_addr}
   wire [TAB_E_W-1:0] tab_q;
+  wire [TAB_E_W-1:0] tab_q1;
   // TABLE writes one entry at its address and points tptr past it; TABLE_PAIR writes its two
   // entries at tptr and tptr + 1 (one in each bank of the table) and advances tptr by 2.
   wire [TAB_IDX_W-1:0] tab_waddr = fifo_q[TAB_E_W+TAB_IDX_W-1:TAB_E_W];
@@ -1143,10 +1192,12 @@ pub fn chip(p: &Params) -> String {
     .wdata0(fifo_q[TAB_E_W-1:0]),
     .wdata1(fifo_q[2*TAB_E_W-1:TAB_E_W]),
     .raddr(tab_idx),
-    .rdata(tab_q)
+    .rdata(tab_q),
+    .rdata1(tab_q1)
   );
+{tab_entry}
   wire use_spec = s2_valid & s2_spec;
-  wire [TAB_E_W-1:0] spec_v = s2_spec ? tab_q : {{TAB_E_W{{1'b0}}}};
+  wire [TAB_E_W-1:0] spec_v = s2_spec ? tab_e : {{TAB_E_W{{1'b0}}}};
   wire [SUM_W-1:0] o_sum = {} + {} + {};
   wire [SUM_W-1:0] o_rnd = (o_sum + HALF) >> OFRAC;
   wire [PIX_W-1:0] pix = (o_rnd > PIX_MAX_S) ? PIX_MAX : o_rnd[PIX_W-1:0];
@@ -1154,7 +1205,7 @@ pub fn chip(p: &Params) -> String {
   wire [ZBUF_W-1:0] zq = z_shr[ZW-1] ? {{ZBUF_W{{1'b0}}}} :
                          (z_shr > ZQ_MAX_Z) ? ZQ_MAX : z_shr[ZBUF_W-1:0];
   wire [TAB_IDX_W-1:0] o_idx = use_spec ? tab_idx : {{TAB_IDX_W{{1'b0}}}};
-  wire [TAB_E_W-1:0] o_spec = use_spec ? tab_q : {{TAB_E_W{{1'b0}}}};
+  wire [TAB_E_W-1:0] o_spec = use_spec ? tab_e : {{TAB_E_W{{1'b0}}}};
   wire [PIX_W-1:0] o_pix = s2_valid ? pix : {{PIX_W{{1'b0}}}};
 
   always @(posedge clk) begin
@@ -1187,6 +1238,8 @@ pub fn chip(p: &Params) -> String {
         },
         one_t = lit(p.tab_idx_w, 1),
         two_t = lit(p.tab_idx_w, 2),
+        tab_addr = tab_addr,
+        tab_entry = tab_entry,
     )
     .unwrap();
 
@@ -1365,7 +1418,8 @@ module shadelsi_table (
   wdata0,
   wdata1,
   raddr,
-  rdata
+  rdata,
+  rdata1
 );
   localparam integer AW = {}; // output.table_addr_bits + 1
   localparam integer EW = {}; // entry: pixel_bits + table_frac
@@ -1378,6 +1432,7 @@ module shadelsi_table (
   input wire [EW-1:0] wdata1;
   input wire [AW-1:0] raddr;
   output wire [EW-1:0] rdata;
+  output wire [EW-1:0] rdata1;
 
   // Two banks, even and odd addresses (2^(AW-2) + 1 and 2^(AW-2) entries), each with one
   // write port: entry 0 goes to waddr and entry 1 to waddr + 1, so the two are in different
@@ -1398,7 +1453,15 @@ module shadelsi_table (
     if (we_e) mem_e[wa_e] <= wd_e;
     if (we_o) mem_o[wa_o] <= wd_o;
   end
-  assign rdata = raddr[0] ? mem_o[raddr[AW-2:1]] : mem_e[raddr[AW-1:1]];
+  // Reads: the entry at raddr (rdata) and the next one (rdata1, for the interpolation), one
+  // from each bank: the even entry at or after raddr and the odd entry at raddr / 2. At the
+  // last address the odd read wraps to 0 and is unused (its weight is 0).
+  wire [AW-2:0] ra_e = raddr[AW-1:1] + {{{{(AW-2){{1'b0}}}}, raddr[0]}};
+  wire [AW-3:0] ra_o = raddr[AW-2:1];
+  wire [EW-1:0] q_e = mem_e[ra_e];
+  wire [EW-1:0] q_o = mem_o[ra_o];
+  assign rdata = raddr[0] ? q_o : q_e;
+  assign rdata1 = raddr[0] ? q_e : q_o;
 `ifndef SYNTHESIS
   // Simulation only: the table starts at zero, as the model's.
   integer i;

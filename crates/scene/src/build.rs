@@ -25,6 +25,23 @@ pub fn coord_bits() -> u32 {
 pub fn max_frame_side() -> u32 {
     (1u32 << coord_bits()) - 1
 }
+/// A warning when the built-in hw-spec's error budget does not keep the chip within 1 LSB of
+/// its method for this material (`Spec::error_bound`: beyond specular 1 with shininess 256,
+/// or a shininess between 0 and 1, whose power curve is infinitely steep at 0).
+fn glossy_warning(label: &str, m: &Material) -> Option<String> {
+    static SPEC: OnceLock<shadelsi_spec::Spec> = OnceLock::new();
+    let spec = SPEC.get_or_init(shadelsi_spec::Spec::builtin);
+    let b = spec.error_bound(m.specular, m.shininess).total();
+    (b >= 1.0).then(|| {
+        format!(
+            "{label}: specular {} with shininess {} is beyond what the power table keeps within \
+             1 LSB of the method (predicted bound {b:.2} LSB; the hw-spec promises 1 LSB for \
+             specular up to 1 with shininess 0 or 1 to 256)",
+            m.specular, m.shininess
+        )
+    })
+}
+
 /// Most triangles one procedural mesh may have.
 pub const MAX_MESH_TRIANGLES: u64 = 1 << 22;
 
@@ -257,6 +274,12 @@ pub(crate) fn build(
         by_name.insert(name.clone(), materials.len());
         materials.push(m.clone());
     }
+    let mut gloss_warnings = Vec::new();
+    let labels = std::iter::once("material".to_string())
+        .chain(sf.materials.keys().map(|n| format!("materials.{n}")));
+    for (label, m) in labels.zip(&materials) {
+        gloss_warnings.extend(glossy_warning(&label, m));
+    }
 
     let light = cx.unit("light.direction", sf.light.direction, "light direction")?;
 
@@ -269,7 +292,7 @@ pub(crate) fn build(
     };
 
     let mut meshes = Vec::new();
-    let mut warnings = Vec::new();
+    let mut warnings = gloss_warnings;
     let mut notes = Vec::new();
     if sf.meshes.is_empty() {
         warnings.push("the scene has no meshes".to_string());

@@ -86,14 +86,14 @@ fn quantisation_error_stays_within_the_hw_spec_bound() {
             .sum()
     };
     // The hw-spec README's numbers for the worst case n = max_span (2048): 0.0112 LSB for d,
-    // 1.1e-5 for s; the test uses the same expression per pixel.
+    // 9.9e-7 for s (56-bit s channel); the test uses the same expression per pixel.
     assert!(
         (bound(0, 2048) - 0.0112).abs() < 0.0005,
         "{}",
         bound(0, 2048)
     );
     assert!(
-        (bound(1, 2048) - 1.1e-5).abs() < 0.05e-5,
+        (bound(1, 2048) - 9.94e-7).abs() < 0.05e-7,
         "{}",
         bound(1, 2048)
     );

@@ -6,6 +6,8 @@
 //!
 //! It must not depend on any other shadelsi crate, and it does no I/O except in `Spec::load`.
 
+pub mod budget;
+
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -234,6 +236,11 @@ pub struct Output {
     pub table_addr_bits: u32,
     /// Fraction bits of a power-table entry (entry width = pixel_bits + table_frac).
     pub table_frac: u32,
+    /// Fraction bits of the table address below `table_addr_bits`: the output stage
+    /// interpolates linearly between the two entries around the address with a weight of this
+    /// many bits (0: no interpolation, the nearest entry). Absent in a file: 0.
+    #[serde(default)]
+    pub table_interp_bits: u32,
 }
 
 impl Output {
@@ -291,9 +298,12 @@ pub struct Opcodes {
 pub struct OutputShifts {
     /// Right shift of f_d to the diffuse tap (at `output.frac` fraction bits).
     pub fd_shift: u32,
-    /// Right shift of f_s to the table address at one bit more than `table_addr_bits`
-    /// (rounded by +1 and >> 1).
+    /// Right shift of f_s to the table address at one bit more than `table_addr_bits +
+    /// table_interp_bits` (rounded by +1 and >> 1).
     pub fs_shift: u32,
+    /// Fraction bits of the table address (`output.table_interp_bits`): the interpolation
+    /// weight between entries `address >> interp` and the next.
+    pub interp: u32,
     /// Right shift of z to the z-buffer key.
     pub z_shift: u32,
     /// Saturation of the diffuse tap (2^(pixel_bits + 1) at `output.frac` fraction bits).
@@ -465,7 +475,8 @@ impl Spec {
         let t = o.table_addr_bits;
         OutputShifts {
             fd_shift: self.channels.d.frac - o.frac,
-            fs_shift: self.channels.s.frac - t - 1,
+            fs_shift: self.channels.s.frac - t - o.table_interp_bits - 1,
+            interp: o.table_interp_bits,
             z_shift: self.depth.frac - self.depth.zbuf_bits,
             tap_max: mask(o.pixel_bits + 1 + o.frac) as i64,
             table_max: 1 << t,
@@ -625,12 +636,21 @@ impl Spec {
                 ),
             ));
         }
-        if self.channels.s.frac < self.output.table_addr_bits + 1 {
+        if self.output.table_interp_bits > 8 {
+            return Err(err(
+                "output.table_interp_bits",
+                format!(
+                    "expected 0 to 8 bits, got {}",
+                    self.output.table_interp_bits
+                ),
+            ));
+        }
+        let addr_frac = self.output.table_addr_bits + self.output.table_interp_bits + 1;
+        if self.channels.s.frac < addr_frac {
             return Err(err(
                 "channels.s.frac",
                 format!(
-                    "the specular channel needs at least table_addr_bits + 1 = {} fraction bits, got {}",
-                    self.output.table_addr_bits + 1,
+                    "the specular channel needs at least table_addr_bits + table_interp_bits + 1 = {addr_frac} fraction bits, got {}",
                     self.channels.s.frac
                 ),
             ));
