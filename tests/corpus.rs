@@ -136,8 +136,7 @@ fn corpus_images_match_goldens() {
                     ("corpus-model", m.name(), fb, Tolerance::Exact)
                 }
                 None => {
-                    let img =
-                        shadelsi_reference::render(&sc, RefMethod::Phong, spec.depth.zbuf_bits);
+                    let img = shadelsi_reference::render(&sc, RefMethod::Phong, &spec);
                     ("corpus-reference", "phong", img.pixels, Tolerance::Float)
                 }
             };

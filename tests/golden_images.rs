@@ -95,7 +95,7 @@ fn reference_renders_match_goldens() {
         .par_iter()
         .map(|&(name, method)| {
             let sc = scene(name);
-            let img = shadelsi_reference::render(&sc, method, spec.depth.zbuf_bits);
+            let img = shadelsi_reference::render(&sc, method, &spec);
             assert_eq!(
                 (img.width, img.height, img.pixels.len()),
                 (sc.width, sc.height, sc.width as usize * sc.height as usize),

@@ -25,7 +25,7 @@ pub fn compare(
     method: Method,
     against: RefMethod,
 ) -> (ImageDiff, RunResult, Vec<u8>) {
-    let reference = shadelsi_reference::render(scene, against, spec.depth.zbuf_bits);
+    let reference = shadelsi_reference::render(scene, against, spec);
     let s = setup(
         spec,
         scene,

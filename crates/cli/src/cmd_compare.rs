@@ -94,7 +94,7 @@ pub fn run(a: Args) -> Result<()> {
         Against::Same => RefMethod::Same(method),
         Against::Phong => RefMethod::Phong,
     };
-    let reference = render(&scene, rm, spec.depth.zbuf_bits);
+    let reference = render(&scene, rm, &spec);
     let model = run_model(&spec, &scene, method, &reference)?;
     let diff = ImageDiff::between(&model.pixels, &model.covered, &reference);
     if let Some(p) = &a.heatmap {

@@ -33,7 +33,7 @@ pub fn run(a: Args) -> Result<()> {
     let spec = a.common.spec()?;
     let scene = a.common.scene()?;
     let out = a.common.out_or(format!("{}-ref.png", a.common.stem()));
-    let img = render(&scene, method, spec.depth.zbuf_bits);
+    let img = render(&scene, method, &spec);
     let (w, h) = (img.width, img.height);
     if a.rgb {
         let rgb = img.rgb();

@@ -7,7 +7,9 @@
 //!   polynomials of `shadelsi-setup` evaluated in f64 at each pixel centre and combined with the
 //!   chip's output rule, see [`TriShader`]). Coverage comes from `shadelsi-raster`, the one fill
 //!   rule shared with the host setup; triangles are drawn in the order the setup sends them,
-//!   through the same quantised z-buffer test as the model, so covered pixels match exactly.
+//!   through the same z-buffer test as the model with the chip's fixed-point depth keys
+//!   ([`depth`], its own implementation of the hw-spec's depth rule), so covered pixels and
+//!   visible surfaces match exactly, also between surfaces closer than a z-buffer step.
 //! * [`compare`] compares a model frame buffer with a reference image ([`compare::ImageDiff`])
 //!   and draws error heat maps.
 //! * [`machband`] measures Mach bands (method.md section 8): the jumps of intensity and of its
@@ -16,11 +18,14 @@
 //! Intensities are in output LSB (255 = full scale) and unrounded; the 8-bit pixel is the
 //! nearest integer, saturated to 0..=255.
 //!
-//! This crate does not depend on the hardware model (`shadelsi-hw`): it is the independent
-//! check of it.
+//! This crate does not depend on the hardware model (`shadelsi-hw`), nor on the setup's
+//! quantisation: it is the independent check of them.
 
 pub mod compare;
+pub mod depth;
 pub mod machband;
+
+pub use depth::DepthRule;
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -292,16 +297,10 @@ pub fn pixel_of(v: f64) -> u8 {
     }
 }
 
-/// The stored z-buffer value of a depth: `clamp(floor(z 2^bits), 0, 2^bits - 1)`.
+/// The stored z-buffer value of an exact depth: `clamp(floor(z 2^bits), 0, 2^bits - 1)`.
 #[inline]
 pub fn quantize_depth(z: f64, zbuf_bits: u32) -> u32 {
-    let max = ((1u64 << zbuf_bits) - 1) as f64;
-    let q = (z * (2f64).powi(zbuf_bits as i32)).floor();
-    if q.is_nan() {
-        0
-    } else {
-        q.clamp(0.0, max) as u32
-    }
+    depth::exact_key(z, zbuf_bits)
 }
 
 /// The order in which the host setup sends triangles: meshes sorted stably by material index,
@@ -403,10 +402,14 @@ impl RefImage {
     }
 }
 
-/// Render `scene` in f64. `zbuf_bits` is the hw-spec's `depth.zbuf_bits`: depths are quantised
-/// to it and a pixel is written when its value is at least the stored one (stored values start
-/// at 0), in the setup's triangle order, exactly as the model does.
-pub fn render(scene: &ScreenScene, method: RefMethod, zbuf_bits: u32) -> RefImage {
+/// Render `scene` in f64. `depth` says how depth keys are formed: from a `&Spec`, the chip's
+/// fixed-point depth ([`depth`]: per span, start rounded to the z load, stepped by the rounded
+/// dz), so the visible surface is the chip's even between surfaces within a z-buffer step;
+/// from a bit count, `floor(z 2^bits)` of the exact depth. A pixel is written when its key is
+/// at least the stored one (stored keys start at 0), in the setup's triangle order, exactly as
+/// the model does.
+pub fn render(scene: &ScreenScene, method: RefMethod, depth: impl Into<DepthRule>) -> RefImage {
+    let rule: DepthRule = depth.into();
     let (w, h) = (scene.width as usize, scene.height as usize);
     let sh = shaders(scene, method);
     let order = draw_order(scene);
@@ -455,14 +458,17 @@ pub fn render(scene: &ScreenScene, method: RefMethod, zbuf_bits: u32) -> RefImag
                 return;
             }
             let y = j as f64 + 0.5;
+            let mut keys = Vec::new();
             for &id in &rows[j] {
                 let it = &items[id as usize];
                 let Some((x0, x1)) = it.cov.row(j as i64, scene.width) else {
                     continue;
                 };
+                let z = &it.sh.z;
+                depth::row_keys(rule, x0, x1, |x| z.eval(x, y), z.c[1][0], &mut keys);
                 for i in x0 as usize..=x1 as usize {
                     let x = i as f64 + 0.5;
-                    let zq = quantize_depth(it.sh.z.eval(x, y), zbuf_bits);
+                    let zq = keys[i - x0 as usize];
                     if zq >= dep[i] {
                         dep[i] = zq;
                         inten[i] = it.sh.intensity(x, y);
