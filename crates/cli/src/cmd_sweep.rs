@@ -35,7 +35,7 @@ use anyhow::{anyhow, bail, Result};
 use rayon::prelude::*;
 use serde::Serialize;
 use shadelsi_reference::compare::ImageDiff;
-use shadelsi_reference::{render, RefImage, RefMethod};
+use shadelsi_reference::{render_with, DepthRule, RefImage, RefMethod};
 use shadelsi_scene::math::normalize;
 use shadelsi_scene::{halfway, Material, ScreenMesh, ScreenScene};
 use shadelsi_setup::Method;
@@ -312,15 +312,18 @@ pub fn run(a: Args) -> Result<()> {
             .scene()
         })
         .collect::<Result<_>>()?;
-    let zb = base.depth.zbuf_bits;
+    // Exact depth keys, floor(z 2^zbuf_bits): the depth group measures the z-buffer's error.
+    let exact = DepthRule::Exact {
+        zbuf_bits: base.depth.zbuf_bits,
+    };
     let refs: Vec<RefImage> = scenes
         .par_iter()
-        .map(|s| render(s, RefMethod::Same(method), zb))
+        .map(|s| render_with(s, RefMethod::Same(method), &base, exact))
         .collect();
     let syn: Vec<ScreenScene> = LENGTHS.iter().map(|&l| synthetic(l)).collect();
     let syn_refs: Vec<RefImage> = syn
         .par_iter()
-        .map(|s| render(s, RefMethod::Same(method), zb))
+        .map(|s| render_with(s, RefMethod::Same(method), &base, exact))
         .collect();
     let out = a.out.clone().unwrap_or_else(|| {
         PathBuf::from(format!("sweep-{}.png", a.group.field().replace('.', "-")))
