@@ -7,7 +7,9 @@
 //!   polynomials of `shadelsi-setup` evaluated in f64 at each pixel centre and combined with the
 //!   chip's output rule, see [`TriShader`]). Coverage comes from `shadelsi-raster`, the one fill
 //!   rule shared with the host setup; triangles are drawn in the order the setup sends them,
-//!   through the same quantised z-buffer test as the model, so covered pixels match exactly.
+//!   through the same z-buffer test as the model with the chip's fixed-point depth keys
+//!   ([`depth`], its own implementation of the hw-spec's depth rule), so covered pixels and
+//!   visible surfaces match exactly, also between surfaces closer than a z-buffer step.
 //! * [`compare`] compares a model frame buffer with a reference image ([`compare::ImageDiff`])
 //!   and draws error heat maps.
 //! * [`machband`] measures Mach bands (method.md section 8): the jumps of intensity and of its
@@ -16,14 +18,18 @@
 //! Intensities are in output LSB (the hw-spec's full scale FS = 2^pixel_bits - 1 is intensity
 //! 1) and unrounded; the pixel is the nearest integer, saturated to 0..=FS.
 //!
-//! This crate must not depend on the hardware model (`shadelsi-hw`): it is the independent
-//! check of it. Exact Phong uses none of the setup's code (its barycentrics and depth are
-//! [`affine`]'s); only "the same method" evaluates the setup's channel polynomials, since
-//! they are what the chip is checked against.
+//! This crate must not depend on the hardware model (`shadelsi-hw`), nor on the setup's
+//! quantisation: it is the independent check of them. Exact Phong uses none of the setup's
+//! code (its barycentrics and depth are [`affine`]'s); only "the same method" evaluates the
+//! setup's channel polynomials, since they are what the chip is checked against. The depth
+//! keys follow the hw-spec's fixed-point depth rule by [`depth`]'s own arithmetic.
 
 pub mod affine;
 pub mod compare;
+pub mod depth;
 pub mod machband;
+
+pub use depth::DepthRule;
 
 use affine::Affine;
 use rayon::prelude::*;
@@ -294,6 +300,14 @@ impl Depth {
             Depth::Poly(p) => p.eval(x, y),
         }
     }
+    /// The depth's step per pixel in x (what the chip's dz register is loaded from).
+    #[inline]
+    pub fn dzdx(&self) -> f64 {
+        match self {
+            Depth::Affine(a) => a.bx,
+            Depth::Poly(p) => p.c[1][0],
+        }
+    }
 }
 
 /// The pixel of an intensity in LSB: nearest integer (half away from zero), saturated to
@@ -307,16 +321,10 @@ pub fn pixel_of(v: f64, full_scale: f64) -> u8 {
     }
 }
 
-/// The stored z-buffer value of a depth: `clamp(floor(z 2^bits), 0, 2^bits - 1)`.
+/// The stored z-buffer value of an exact depth: `clamp(floor(z 2^bits), 0, 2^bits - 1)`.
 #[inline]
 pub fn quantize_depth(z: f64, zbuf_bits: u32) -> u32 {
-    let max = ((1u64 << zbuf_bits) - 1) as f64;
-    let q = (z * (2f64).powi(zbuf_bits as i32)).floor();
-    if q.is_nan() {
-        0
-    } else {
-        q.clamp(0.0, max) as u32
-    }
+    depth::exact_key(z, zbuf_bits)
 }
 
 /// The order in which the host setup sends triangles: meshes sorted stably by material index,
@@ -433,13 +441,24 @@ impl RefImage {
     }
 }
 
-/// Render `scene` in f64 for the chip `spec`: depths are quantised to its `depth.zbuf_bits` and
-/// a pixel is written when its value is at least the stored one (stored values start at 0), in
-/// the setup's triangle order, exactly as the model does; pixels have its full scale
-/// (`output.pixel_bits`).
+/// Render `scene` in f64 for the chip `spec`: depth keys with the chip's fixed-point depth
+/// ([`depth`]: per span, start rounded to the z load, stepped by the rounded dz), so the visible
+/// surface is the chip's even between surfaces within a z-buffer step; a pixel is written when
+/// its key is at least the stored one (stored keys start at 0), in the setup's triangle order,
+/// exactly as the model does; pixels have its full scale (`output.pixel_bits`).
 pub fn render(scene: &ScreenScene, method: RefMethod, spec: &Spec) -> RefImage {
+    render_with(scene, method, spec, DepthRule::from(spec))
+}
+
+/// [`render`] with depth keys formed by `rule` ([`DepthRule::Exact`]: `floor(z 2^bits)` of the
+/// exact depth).
+pub fn render_with(
+    scene: &ScreenScene,
+    method: RefMethod,
+    spec: &Spec,
+    rule: DepthRule,
+) -> RefImage {
     let (w, h) = (scene.width as usize, scene.height as usize);
-    let zbuf_bits = spec.depth.zbuf_bits;
     let full_scale = spec.output.full_scale();
     let sh = shaders(scene, method, full_scale);
     let order = draw_order(scene);
@@ -488,14 +507,17 @@ pub fn render(scene: &ScreenScene, method: RefMethod, spec: &Spec) -> RefImage {
                 return;
             }
             let y = j as f64 + 0.5;
+            let mut keys = Vec::new();
             for &id in &rows[j] {
                 let it = &items[id as usize];
                 let Some((x0, x1)) = it.cov.row(j as i64, scene.width) else {
                     continue;
                 };
+                let z = &it.sh.z;
+                depth::row_keys(rule, x0, x1, |x| z.eval(x, y), z.dzdx(), &mut keys);
                 for i in x0 as usize..=x1 as usize {
                     let x = i as f64 + 0.5;
-                    let zq = quantize_depth(it.sh.z.eval(x, y), zbuf_bits);
+                    let zq = keys[i - x0 as usize];
                     if zq >= dep[i] {
                         dep[i] = zq;
                         inten[i] = it.sh.intensity(x, y);

@@ -21,6 +21,22 @@ use crate::{halfway, Loaded, Material, ScreenMesh, ScreenScene, TriangleCounts};
 pub fn max_frame_side() -> u32 {
     crate::Limits::builtin().max_side()
 }
+/// A warning when the hw-spec's error budget does not keep the chip within 1 LSB of its
+/// method for this material (`Spec::error_bound`: for the built-in spec, beyond specular 1
+/// with shininess 256, or a shininess between 0 and 1, whose power curve is infinitely steep
+/// at 0).
+fn glossy_warning(spec: &shadelsi_spec::Spec, label: &str, m: &Material) -> Option<String> {
+    let b = spec.error_bound(m.specular, m.shininess).total();
+    (b >= 1.0).then(|| {
+        format!(
+            "{label}: specular {} with shininess {} is beyond what the power table keeps within \
+             1 LSB of the method (predicted bound {b:.2} LSB; the built-in hw-spec promises 1 LSB \
+             for specular up to 1 with shininess 0 or 1 to 256)",
+            m.specular, m.shininess
+        )
+    })
+}
+
 /// Most triangles one procedural mesh may have.
 pub const MAX_MESH_TRIANGLES: u64 = 1 << 22;
 
@@ -274,6 +290,12 @@ pub(crate) fn build(
         by_name.insert(name.clone(), materials.len());
         materials.push(m.clone());
     }
+    let labels = std::iter::once("material".to_string())
+        .chain(sf.materials.keys().map(|n| format!("materials.{n}")));
+    let gloss_warnings: Vec<String> = labels
+        .zip(&materials)
+        .filter_map(|(label, m)| glossy_warning(limits.spec(), &label, m))
+        .collect();
 
     let light = cx.unit("light.direction", sf.light.direction, "light direction")?;
 
@@ -283,7 +305,7 @@ pub(crate) fn build(
     // Every mesh first (a fit camera needs their bounds), then the camera, then projection.
     let mut pending: Vec<Pending> = Vec::new();
     let mut counts = TriangleCounts::default();
-    let mut warnings = Vec::new();
+    let mut warnings = gloss_warnings;
     let mut notes = Vec::new();
     if sf.meshes.is_empty() {
         warnings.push("the scene has no meshes".to_string());

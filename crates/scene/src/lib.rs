@@ -24,8 +24,9 @@
 //! (`Limits::from_spec`); [`load`], [`parse`], [`resolve`] and [`builtin`] are the same for
 //! the built-in hw-spec.
 //!
-//! This crate must not depend on the raster, setup, hw, reference, trace or CLI crates; of
-//! the spec it reads only what [`Limits`] holds.
+//! This crate must not depend on the raster, setup, hw, reference, trace or CLI crates; it
+//! reads the spec it is given through [`Limits`] (the frame limit, the power table's error
+//! budget), never the built-in one behind the caller's back.
 
 use std::path::Path;
 
@@ -185,11 +186,13 @@ pub fn halfway(light: [f64; 3]) -> [f64; 3] {
     normalize(add(light, [0.0, 0.0, 1.0])).unwrap_or([0.0, 0.0, 1.0])
 }
 
-/// What a scene is checked against: the screen coordinates of the chip it is for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// What a scene is checked against: the chip it is for (its screen coordinates, and the
+/// error budget of its power table for the glossy-material warning).
+#[derive(Debug, Clone)]
 pub struct Limits {
     /// `frame.coord_bits` of the hw-spec: a frame side is at most `2^coord_bits - 1`.
     pub coord_bits: u32,
+    spec: std::sync::Arc<shadelsi_spec::Spec>,
 }
 
 impl Limits {
@@ -197,12 +200,18 @@ impl Limits {
     pub fn from_spec(spec: &shadelsi_spec::Spec) -> Limits {
         Limits {
             coord_bits: spec.frame.coord_bits.clamp(1, 31),
+            spec: std::sync::Arc::new(spec.clone()),
         }
     }
     /// The limits of the built-in hw-spec.
     pub fn builtin() -> Limits {
         static L: std::sync::OnceLock<Limits> = std::sync::OnceLock::new();
-        *L.get_or_init(|| Limits::from_spec(&shadelsi_spec::Spec::builtin()))
+        L.get_or_init(|| Limits::from_spec(&shadelsi_spec::Spec::builtin()))
+            .clone()
+    }
+    /// The spec these limits are of (for its error budget).
+    pub fn spec(&self) -> &shadelsi_spec::Spec {
+        &self.spec
     }
     /// Largest frame side, `2^coord_bits - 1`.
     pub fn max_side(&self) -> u32 {

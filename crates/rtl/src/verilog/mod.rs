@@ -274,8 +274,11 @@ fn widths(w: &mut String, p: &Params) {
         w,
         "FS_SHIFT",
         p.fs_shift,
-        "channels.s.frac - output.table_addr_bits - 1",
+        "channels.s.frac - output.table_addr_bits - output.table_interp_bits - 1",
     );
+    if p.interp > 0 {
+        lp(w, "INTERP", p.interp, "output.table_interp_bits");
+    }
     lp(
         w,
         "TAB_IDX_W",
@@ -398,9 +401,28 @@ fn constants(w: &mut String, p: &Params) {
         w,
         "TAB_MAX_SX",
         "S_W+1",
-        slit(p.reg_w[Params::f_reg(1)] + 1, p.tab_max.into()),
-        "largest table index, as a wide signed value",
+        slit(
+            p.reg_w[Params::f_reg(1)] + 1,
+            u64::from(p.tab_max) << p.interp,
+        ),
+        "largest table address (index and interpolation weight), as a wide signed value",
     );
+    if p.interp > 0 {
+        sized(
+            w,
+            "TAB_AMAX",
+            "TAB_IDX_W+INTERP",
+            lit(p.tab_idx_w + p.interp, u64::from(p.tab_max) << p.interp),
+            "largest table address",
+        );
+        ssized(
+            w,
+            "TAB_HALF",
+            "TAB_E_W+INTERP+3",
+            slit(p.tab_e_w + p.interp + 3, 1 << (p.interp - 1)),
+            "rounding half of the interpolation product",
+        );
+    }
     let tap_max = (1u64 << p.tap_w) - 1;
     sized(
         w,
