@@ -17,7 +17,7 @@ use crate::compare::{compare_with, Against, Comparison};
 use crate::LabError;
 use rayon::prelude::*;
 use serde::Serialize;
-use shadelsi_reference::{render, RefImage, RefMethod};
+use shadelsi_reference::{render_with, DepthRule, RefImage, RefMethod};
 use shadelsi_scene::ScreenScene;
 use shadelsi_setup::Method;
 use shadelsi_spec::edit::{with_frac, Group};
@@ -109,10 +109,15 @@ fn depth_error(c: &Comparison) -> u32 {
         .unwrap_or(0)
 }
 
+/// The same-method references with exact depth keys, floor(z 2^zbuf_bits): the depth group
+/// measures the z-buffer's error against exact depth, not against the chip's own arithmetic.
 fn references(scenes: &[ScreenScene], method: Method, base: &Spec) -> Vec<RefImage> {
+    let exact = DepthRule::Exact {
+        zbuf_bits: base.depth.zbuf_bits,
+    };
     scenes
         .par_iter()
-        .map(|s| render(s, RefMethod::Same(method), base))
+        .map(|s| render_with(s, RefMethod::Same(method), base, exact))
         .collect()
 }
 
