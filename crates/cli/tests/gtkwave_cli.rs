@@ -177,10 +177,12 @@ fn check_view(dump: &str) {
     has("bus and FIFO", "valid", TR_BIN);
     has("bus and FIFO", "level[4:0]", TR_DEC);
     has("decoder", "errors[4:0]", TR_HEX);
-    for ch in ["d", "s"] {
+    // Register widths from the hw-spec the binary is built with.
+    let spec = shadelsi_spec::Spec::builtin();
+    for (ch, width) in [("d", spec.channels.d.width), ("s", spec.channels.s.width)] {
         let g = format!("array channel {ch}");
         for r in ["f", "d1", "d2", "d3"] {
-            has(&g, &format!("{r}[47:0]"), TR_DEC | TR_SIGNED);
+            has(&g, &format!("{r}[{}:0]", width - 1), TR_DEC | TR_SIGNED);
         }
     }
     has("span unit", "count[11:0]", TR_DEC);
