@@ -19,7 +19,7 @@ pub struct Args {
     #[arg(long)]
     pub json: bool,
     /// Runs per figure (the median is reported).
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, value_parser = crate::common::at_least_one)]
     pub runs: usize,
     /// Triangles in the synthetic stress mesh (setup and model throughput).
     #[arg(long, default_value_t = 100_000)]
@@ -95,9 +95,9 @@ pub fn run(a: Args) -> Result<()> {
             "model_new_chip_clocks_per_s": model_new_chip_cps, "model_clocks": clocks,
             "stress_pixels_per_clock": ppc_stress, "stress_triangles": stress.triangle_count()});
         if a.json {
-            println!("{v}");
+            outln!("{v}");
         } else {
-            println!("model, no probe: {:.1} M clocks/s (median of {runs}) over {clocks} clocks, {:.3} pixels/clock; with a new chip each run {:.1} M clocks/s; {} build",
+            outln!("model, no probe: {:.1} M clocks/s (median of {runs}) over {clocks} clocks, {:.3} pixels/clock; with a new chip each run {:.1} M clocks/s; {} build",
                 model_cps / 1e6, ppc_stress, model_new_chip_cps / 1e6, fast_path_build());
         }
         return Ok(());
@@ -230,23 +230,23 @@ pub fn run(a: Args) -> Result<()> {
         "pixels_per_clock": scenes,
     });
     if a.json {
-        println!("{v}");
+        outln!("{v}");
         return Ok(());
     }
-    println!("shadelsi bench: median of {runs} runs, spec {}", spec.name);
-    println!(
+    outln!("shadelsi bench: median of {runs} runs, spec {}", spec.name);
+    outln!(
         "  stress mesh: {} triangles at 1920x1080, kai-cubic, {} spans, {} words",
         stress.triangle_count(),
         s.stats.spans,
         s.stats.words
     );
-    println!(
+    outln!(
         "  setup            {:>8.3} s  = {:>12.0} triangles/s  {:>12.0} spans/s",
         setup_med,
         stress.triangle_count() as f64 / setup_med,
         s.stats.spans as f64 / setup_med
     );
-    println!(
+    outln!(
         "  model, no probe  {:>12.1} M clocks/s over {} clocks ({:.3} pixels/clock); {:.1} M with a new chip each run; {} build",
         model_cps / 1e6,
         clocks,
@@ -254,22 +254,29 @@ pub fn run(a: Args) -> Result<()> {
         model_new_chip_cps / 1e6,
         fast_path_build()
     );
-    println!("  first {window_clocks} clocks: untraced {:.1} M clocks/s, CSV {:.2} M clocks/s ({:.1}x slower), VCD {:.2} M clocks/s ({:.1}x slower), FST {:.2} M clocks/s ({:.1}x slower)",
+    outln!("  first {window_clocks} clocks: untraced {:.1} M clocks/s, CSV {:.2} M clocks/s ({:.1}x slower), VCD {:.2} M clocks/s ({:.1}x slower), FST {:.2} M clocks/s ({:.1}x slower)",
         window_cps / 1e6, csv_cps / 1e6, window_cps / csv_cps, vcd_cps / 1e6, window_cps / vcd_cps, fst_cps / 1e6, window_cps / fst_cps);
-    println!(
+    outln!(
         "  trace files of those clocks: CSV {:.1} MB, VCD {:.1} MB, FST {:.1} MB",
         csv_bytes as f64 / 1e6,
         vcd_bytes as f64 / 1e6,
         fst_bytes as f64 / 1e6
     );
-    println!("  reference (phong) {:>11.1} M pixels/s", ref_pps / 1e6);
+    outln!("  reference (phong) {:>11.1} M pixels/s", ref_pps / 1e6);
     if !scenes.is_empty() {
-        println!(
+        outln!(
             "\n  {:<14} {:<11} {:<14} {:>8} {:>9} {:>7} {:>9} {:>9}",
-            "scene", "method", "modes", "pixels", "clocks", "px/clk", "excl.tbl", "avg span"
+            "scene",
+            "method",
+            "modes",
+            "pixels",
+            "clocks",
+            "px/clk",
+            "excl.tbl",
+            "avg span"
         );
         for r in &scenes {
-            println!(
+            outln!(
                 "  {:<14} {:<11} {:<14} {:>8} {:>9} {:>7.3} {:>9.3} {:>9.1}",
                 r["scene"].as_str().unwrap_or(""),
                 r["method"].as_str().unwrap_or(""),

@@ -21,8 +21,15 @@ pub enum AgainstArg {
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    #[command(flatten)]
-    pub common: Common,
+    /// A scene file (JSON) or the name of a built-in scene (`shadelsi scenes` lists them).
+    #[arg(long, default_value = shadelsi_scene::DEFAULT_SCENE)]
+    pub scene: String,
+    /// Shading method: gouraud, bishop, kai-quad, kai-cubic, kai-smooth.
+    #[arg(long, default_value = "kai-cubic")]
+    pub method: String,
+    /// Hardware specification file (default: the built-in hw-spec/shadelsi.json).
+    #[arg(long)]
+    pub spec: Option<PathBuf>,
     /// What to compare the model with.
     #[arg(long, value_enum, default_value = "same")]
     pub against: AgainstArg,
@@ -36,9 +43,16 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let spec = a.common.spec()?;
-    let scene = a.common.scene()?;
-    let method = a.common.method()?;
+    // compare writes no file but the heat map (--heatmap): it takes no --out.
+    let common = Common {
+        scene: a.scene.clone(),
+        method: a.method.clone(),
+        spec: a.spec.clone(),
+        out: None,
+    };
+    let spec = common.spec()?;
+    let scene = common.scene()?;
+    let method = common.method()?;
     let against = match a.against {
         AgainstArg::Same => Against::Same,
         AgainstArg::Phong => Against::Phong,
@@ -63,18 +77,22 @@ pub fn run(a: Args) -> Result<()> {
             "diff": diff, "pass": pass,
             "heatmap": a.heatmap.as_ref().map(|p| p.display().to_string()),
         });
-        println!("{v}");
+        outln!("{v}");
     } else {
-        println!(
+        outln!(
             "scene {} ({}x{}), model {} vs reference {} (f64)",
-            scene.name, scene.width, scene.height, method, rm
+            scene.name,
+            scene.width,
+            scene.height,
+            method,
+            rm
         );
-        println!(
+        outln!(
             "  covered: model {model_covered}, reference {}; coverage mismatches {}",
             reference.covered_count(),
             diff.coverage_mismatch
         );
-        println!(
+        outln!(
             "  error over {} pixels: max {} LSB, mean {:.4} LSB, PSNR {}, over 1 LSB {}",
             diff.compared,
             diff.max_abs,
@@ -83,13 +101,13 @@ pub fn run(a: Args) -> Result<()> {
                 .map_or("inf (identical)".to_string(), |p| format!("{p:.2} dB")),
             diff.over_1lsb
         );
-        println!("  histogram |error|:count  {}", histogram_line(diff));
-        println!("{}", crate::common::range_line(&model.setup));
+        outln!("  histogram |error|:count  {}", histogram_line(diff));
+        outln!("{}", crate::common::range_line(&model.setup));
         if let Some((x, y, m, r)) = diff.first_mismatch {
-            println!("  first pixel over the bound: ({x}, {y}) model {m} reference {r}");
+            outln!("  first pixel over the bound: ({x}, {y}) model {m} reference {r}");
         }
         if !c.chip_ok() {
-            println!(
+            outln!(
                 "  chip: {}{}",
                 model.status.describe(),
                 if model.truncated {
@@ -100,9 +118,9 @@ pub fn run(a: Args) -> Result<()> {
             );
         }
         if let Some(p) = &a.heatmap {
-            println!("wrote {}", p.display());
+            outln!("wrote {}", p.display());
         }
-        println!("{}", if pass { "PASS" } else { "FAIL" });
+        outln!("{}", if pass { "PASS" } else { "FAIL" });
     }
     match c.failure() {
         Some(why) => Err(Failed(why).into()),

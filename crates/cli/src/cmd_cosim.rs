@@ -43,6 +43,10 @@ pub struct Args {
     /// Frame-buffer memory size for --words, `WxH`.
     #[arg(long, value_name = "WxH")]
     pub mem: Option<String>,
+    /// The most memory --mem may ask for, in MiB (the frame-buffer memories of the model
+    /// and the harnesses, estimated at MEM_BYTES_PER_PIXEL bytes a pixel, before allocating).
+    #[arg(long, value_name = "MIB", default_value_t = 1024)]
+    pub mem_limit: u64,
     /// Write the scene's command words (one hex word a line, the harnesses' input) and stop.
     #[arg(long, value_name = "FILE")]
     pub dump_words: Option<PathBuf>,
@@ -56,7 +60,7 @@ pub struct Args {
     #[arg(long)]
     pub bench: bool,
     /// Benchmark: runs per figure (the median is reported).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, value_parser = crate::common::at_least_one)]
     pub runs: usize,
     /// Benchmark: triangles of the synthetic stress scene (1920x1080, kai-cubic) that makes
     /// the command stream, unless --scene is given explicitly.
@@ -82,14 +86,31 @@ fn sims(s: &str) -> Result<Vec<Simulator>> {
     })
 }
 
-fn parse_mem(s: &str) -> Result<(u32, u32)> {
+/// Bytes a frame-buffer pixel of --mem costs, estimated over the model and the harnesses
+/// (each side holds the memory as words; Verilator and Icarus their own copies).
+const MEM_BYTES_PER_PIXEL: u64 = 4;
+
+/// `WxH`, refused before anything is allocated when it needs more than `limit_mib`.
+fn parse_mem(s: &str, limit_mib: u64) -> Result<(u32, u32)> {
     let (w, h) = s
         .split_once(['x', 'X'])
         .ok_or_else(|| anyhow!("--mem: expected WxH, got `{s}`"))?;
-    Ok((
+    let (w, h): (u32, u32) = (
         w.trim().parse().context("--mem: width")?,
         h.trim().parse().context("--mem: height")?,
-    ))
+    );
+    let need = u64::from(w) * u64::from(h) * MEM_BYTES_PER_PIXEL;
+    let limit = limit_mib.saturating_mul(1 << 20);
+    if w == 0 || h == 0 {
+        bail!("--mem: {w}x{h} has no pixels, expected a width and a height of at least 1");
+    }
+    if need > limit {
+        bail!(
+            "--mem: {w}x{h} needs about {} MiB (at {MEM_BYTES_PER_PIXEL} bytes a pixel), over the limit of {limit_mib} MiB; raise it with --mem-limit MIB",
+            need.div_ceil(1 << 20)
+        );
+    }
+    Ok((w, h))
 }
 
 /// The working directory: --keep, or a temporary one removed at the end.
@@ -97,7 +118,11 @@ fn workdir(keep: &Option<PathBuf>) -> Result<(PathBuf, Option<tempfile::TempDir>
     match keep {
         Some(d) => {
             std::fs::create_dir_all(d).with_context(|| format!("{}", d.display()))?;
-            Ok((d.clone(), None))
+            // The tools run in subdirectories: they need the absolute path.
+            let abs = d
+                .canonicalize()
+                .with_context(|| format!("{}", d.display()))?;
+            Ok((abs, None))
         }
         None => {
             let t = tempfile::Builder::new()
@@ -121,9 +146,12 @@ fn stimulus(spec: &Spec, a: &Args) -> Result<(String, Stimulus, (u32, u32))> {
         Some(p) => {
             let text = std::fs::read_to_string(p).with_context(|| format!("{}", p.display()))?;
             let stim = Stimulus::parse(&text).map_err(|e| anyhow!("{}: {e}", p.display()))?;
-            let mem = parse_mem(a.mem.as_deref().ok_or_else(|| {
-                anyhow!("--words needs --mem WxH (the frame-buffer memory size)")
-            })?)?;
+            let mem = parse_mem(
+                a.mem.as_deref().ok_or_else(|| {
+                    anyhow!("--words needs --mem WxH (the frame-buffer memory size)")
+                })?,
+                a.mem_limit,
+            )?;
             (p.display().to_string(), stim, mem)
         }
         None => {
@@ -148,8 +176,9 @@ pub fn run(a: Args) -> Result<()> {
     }
     let (what, stim, mem) = stimulus(&spec, &a)?;
     if let Some(p) = &a.dump_words {
-        stim.write(p, spec.bus.width).map_err(|e| anyhow!("{e}"))?;
-        println!(
+        let text = stim.to_text(spec.bus.width);
+        crate::common::write_atomic(p, |w| Ok(w.write_all(text.as_bytes())?))?;
+        outln!(
             "{what}: wrote {} stimulus entries to {}",
             stim.entries.len(),
             p.display()
@@ -160,8 +189,19 @@ pub fn run(a: Args) -> Result<()> {
     let outcomes =
         cosim(&spec, &stim, mem, a.max_clocks, &dir, &sims).map_err(|e| anyhow!("{e}"))?;
     let m = &outcomes[0].model;
-    if !a.json {
-        println!(
+    if a.json {
+        // JSON mode: standard output holds the JSON object alone.
+        eprintln!(
+            "{what}: model {} clocks{}",
+            m.clocks,
+            if m.done {
+                ""
+            } else {
+                " (stopped at --max-clocks)"
+            }
+        );
+    } else {
+        outln!(
             "{what}: model {} clocks{} ({})",
             m.clocks,
             if m.done {
@@ -182,26 +222,29 @@ pub fn run(a: Args) -> Result<()> {
                 "frame_buffer_identical": o.frame_buffer_identical(),
                 "clocks": o.rtl.clocks, "report": o.report}));
         } else if same {
-            println!(
+            outln!(
                 "{name}: identical to the model: {} clocks x {} signals; frame buffer identical",
-                o.report.clocks_compared, o.report.signals_compared
+                o.report.clocks_compared,
+                o.report.signals_compared
             );
         }
         if let Some(d) = o.difference() {
             if !a.json {
-                println!("{name}: differs from the model\n{d}");
+                outln!("{name}: differs from the model\n{d}");
             }
             failed.push(name);
         }
     }
     if a.json {
-        println!(
+        outln!(
             "{}",
             json!({"stimulus": what, "model_clocks": m.clocks, "results": results})
         );
     }
-    if a.keep.is_some() {
-        println!("kept the RTL, builds and traces in {}", dir.display());
+    if a.keep.is_some() && a.json {
+        eprintln!("kept the RTL, builds and traces in {}", dir.display());
+    } else if a.keep.is_some() {
+        outln!("kept the RTL, builds and traces in {}", dir.display());
     }
     if !failed.is_empty() {
         return Err(Failed(format!(
@@ -256,7 +299,7 @@ fn bench(spec: &Spec, a: &Args) -> Result<()> {
     );
     let (mv, vv) = (r.model_vcd_clocks_per_s, r.verilator_vcd_clocks_per_s);
     if a.json {
-        println!(
+        outln!(
             "{}",
             json!({"stream": what, "words": r.words, "clocks": r.clocks, "runs": r.runs,
                 "model_clocks_per_s": mp, "verilator_clocks_per_s": vp, "untraced_ratio": mp / vp,
@@ -267,22 +310,24 @@ fn bench(spec: &Spec, a: &Args) -> Result<()> {
         );
         return Ok(());
     }
-    println!(
+    outln!(
         "stream: {what}: {} words, {} clocks; median of {} runs",
-        r.words, r.clocks, r.runs
+        r.words,
+        r.clocks,
+        r.runs
     );
-    println!(
+    outln!(
         "untraced:   model {:8.2} M clocks/s   verilator {:8.2} M clocks/s   model/verilator {:.2}x",
         mp / 1e6,
         vp / 1e6,
         mp / vp
     );
-    println!(
+    outln!(
         "untraced, model stepped every clock (Chip::step, no stretch fast path): {:8.2} M clocks/s   model/verilator {:.2}x",
         ms / 1e6,
         ms / vp
     );
-    println!(
+    outln!(
         "VCD ({} clocks): model {:8.2} M clocks/s   verilator {:8.2} M clocks/s   model/verilator {:.2}x   (files {} / {} bytes)",
         r.vcd_clocks,
         mv / 1e6,

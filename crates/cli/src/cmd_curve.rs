@@ -26,17 +26,17 @@ pub fn run(a: Args) -> Result<()> {
     let angles = curve::parse_angles(&a.angles).map_err(|e| anyhow!(e))?;
     let t = curve::curve_table(&angles);
     if a.json {
-        println!("{}", t.json());
+        outln!("{}", t.json());
     } else {
-        println!("largest |n_method(t) - n_hat(t)| over t in [0, 1], and of dn/dt at t = 0, 1; LSB (times 255)\n");
-        print!("{}", t.markdown());
+        outln!("largest |n_method(t) - n_hat(t)| over t in [0, 1], and of dn/dt at t = 0, 1; LSB (times 255)\n");
+        out!("{}", t.markdown());
     }
     if let Some(p) = &a.out {
         let max = angles.iter().copied().fold(90.0, f64::max);
         let png = figures::curve_plot(&angles, max.ceil()).map_err(|e| anyhow!(e))?;
         write_atomic(p, |f: &mut dyn Write| Ok(f.write_all(&png)?))?;
         if !a.json {
-            println!("wrote {}", p.display());
+            outln!("wrote {}", p.display());
         }
     }
     Ok(())

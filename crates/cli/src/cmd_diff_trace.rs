@@ -22,9 +22,9 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let report = diff_trace_files(&a.a, &a.b).map_err(|e| anyhow!("{e}"))?;
     if a.json {
-        println!("{}", serde_json::to_string(&report)?);
+        outln!("{}", serde_json::to_string(&report)?);
     } else {
-        print!("{report}");
+        out!("{report}");
     }
     if report.is_identical() {
         return Ok(());

@@ -62,7 +62,7 @@ pub fn run(a: Args) -> Result<()> {
             scene.name, scene.width, scene.height
         )
     };
-    print!("{text}");
+    out!("{text}");
     if let Some(p) = &a.out {
         write_atomic(p, |f| {
             f.write_all(text.as_bytes())?;

@@ -67,14 +67,15 @@ pub fn run(a: Args) -> Result<()> {
             "covered": covered, "rgb": a.rgb, "image": out.display().to_string(),
             "scene_triangles": loaded.counts,
         });
-        println!("{v}");
+        outln!("{v}");
     } else {
-        println!(
+        outln!(
             "scene {} ({w}x{h}), reference {} in f64, {covered} pixels covered",
-            scene.name, method
+            scene.name,
+            method
         );
-        println!("  triangles {}", loaded.counts);
-        println!("wrote {}", out.display());
+        outln!("  triangles {}", loaded.counts);
+        outln!("wrote {}", out.display());
     }
     Ok(())
 }

@@ -168,40 +168,51 @@ pub fn run(a: Args) -> Result<()> {
             "simulated_ns": sim_ns, "setup_s": (t1 - t0).as_secs_f64(), "sim_s": (t2 - t1).as_secs_f64(),
             "setup": s.stats, "scene_triangles": loaded.counts, "rgb": a.rgb,
         });
-        println!("{v}");
+        outln!("{v}");
     } else {
-        println!(
+        outln!(
             "scene {} ({}x{}), method {}, spec {}",
-            scene.name, w, h, method, spec.name
+            scene.name,
+            w,
+            h,
+            method,
+            spec.name
         );
-        println!("  scene triangles {}", loaded.counts);
-        println!(
+        outln!("  scene triangles {}", loaded.counts);
+        outln!(
             "  triangles {:>10}   spans {:>10}   command words {:>10}",
-            s.stats.triangles, s.stats.spans, s.stats.words
+            s.stats.triangles,
+            s.stats.spans,
+            s.stats.words
         );
-        println!("{}", crate::common::range_line(&s.stats));
-        println!(
+        outln!("{}", crate::common::range_line(&s.stats));
+        outln!(
             "  clocks    {:>10}   pixels {:>9}   pixels/clock {:>9.3}",
             c.clocks,
             c.pixels,
             pixels_per_clock(&c)
         );
-        println!(
+        outln!(
             "  written   {:>10}   depth-fail {:>5}   spans started {:>8}",
-            c.pixels_written, c.depth_fail, c.spans
+            c.pixels_written,
+            c.depth_fail,
+            c.spans
         );
-        println!(
+        outln!(
             "  busy      {:>10}   stall {:>10}   idle {:>10}   bus wait {:>8}",
-            c.busy_clocks, c.stall_clocks, c.idle_clocks, c.bus_wait_clocks
+            c.busy_clocks,
+            c.stall_clocks,
+            c.idle_clocks,
+            c.bus_wait_clocks
         );
-        println!(
+        outln!(
             "  simulated time {} at {} ns/clock; wall time setup {:.3} s, model {:.3} s",
             fmt_ns(sim_ns),
             spec.clock.period_ns,
             (t1 - t0).as_secs_f64(),
             (t2 - t1).as_secs_f64()
         );
-        println!("wrote {}", out.display());
+        outln!("wrote {}", out.display());
     }
     Ok(())
 }

@@ -33,7 +33,7 @@ pub fn run(a: Args) -> Result<()> {
     };
     let out = report::run(&a.root, exe, &o).map_err(|e| anyhow!(e))?;
     if a.check {
-        println!("checked {} sections", out.built.len());
+        outln!("checked {} sections", out.built.len());
         if !out.stale.is_empty() {
             return Err(Failed(format!(
                 "stale generated sections (rerun `shadelsi report`): {}",
@@ -41,13 +41,13 @@ pub fn run(a: Args) -> Result<()> {
             ))
             .into());
         }
-        println!("all fresh");
+        outln!("all fresh");
     } else {
         for s in &out.built {
-            println!("built {s}");
+            outln!("built {s}");
         }
         for f in &out.files {
-            println!("wrote {f}");
+            outln!("wrote {f}");
         }
     }
     Ok(())

@@ -5,6 +5,7 @@
 //! docs/rtl.md describes the design.
 
 use crate::common::load_spec;
+use crate::output::write_dir_atomic;
 use anyhow::{anyhow, Result};
 use shadelsi_rtl::{write_and_check, FileKind};
 use std::path::PathBuf;
@@ -30,10 +31,24 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let spec = load_spec(a.spec.as_deref())?;
-    let c = write_and_check(&spec, a.mode.as_deref(), &a.out, a.lint, a.synth)
-        .map_err(|e| anyhow!("{e}"))?;
+    // Written and checked in a temporary sibling, moved into place only when all passed: a
+    // failed write or `--lint` leaves nothing.
+    let c = write_dir_atomic(&a.out, |dir| {
+        let mut c =
+            write_and_check(&spec, a.mode.as_deref(), dir, a.lint, a.synth).map_err(|e| {
+                anyhow!(
+                    "{}",
+                    e.to_string()
+                        .replace(&*dir.to_string_lossy(), &a.out.to_string_lossy())
+                )
+            })?;
+        for cmd in &mut c.lint {
+            *cmd = cmd.replace(&*dir.to_string_lossy(), &a.out.to_string_lossy());
+        }
+        Ok(c)
+    })?;
     let list = |k: &[FileKind]| c.rtl.names(k).join(", ");
-    println!(
+    outln!(
         "wrote {} (spec {}{}): RTL {}; simulation {}; harnesses {}",
         a.out.display(),
         c.spec.name,
@@ -46,10 +61,10 @@ pub fn run(a: Args) -> Result<()> {
         list(&[FileKind::VerilatorMain, FileKind::IcarusTb]),
     );
     for cmd in &c.lint {
-        println!("lint clean: {cmd}");
+        outln!("lint clean: {cmd}");
     }
     for (macro_table, r) in &c.synth {
-        println!(
+        outln!(
             "yosys synth -flatten -top {}: {} cells ({} flip-flops){}",
             shadelsi_rtl::TOP,
             r.cells,

@@ -48,24 +48,26 @@ fn bounds(name: &str, json: bool) -> Result<()> {
     let l = shadelsi_scene::resolve_full(name, &limits).map_err(|e| anyhow!("{e}"))?;
     let b = &l.bounds;
     if json {
-        println!("{}", serde_json::to_string(b)?);
+        outln!("{}", serde_json::to_string(b)?);
         return Ok(());
     }
-    println!(
+    outln!(
         "scene {} ({}x{}), world space",
-        l.scene.name, l.scene.width, l.scene.height
+        l.scene.name,
+        l.scene.width,
+        l.scene.height
     );
     for m in &b.meshes {
-        println!(
+        outln!(
             "  {}: {} triangles, {}",
             m.mesh,
             m.triangles,
             fmt_bounds(&m.bounds)
         );
     }
-    println!("  all: {}", fmt_bounds(&b.all));
+    outln!("  all: {}", fmt_bounds(&b.all));
     if let Some(f) = &b.fit {
-        println!(
+        outln!(
             "fit camera: \"perspective\": {{ \"eye\": {}, \"target\": {}, \"up\": {}, \
              \"fov_y_deg\": {}, \"near\": {:.6}, \"far\": {:.6} }}",
             fmt_v(f.eye),
@@ -94,7 +96,7 @@ pub fn run(a: Args) -> Result<()> {
             .iter()
             .map(|(n, d, w, h, t)| serde_json::json!({"name": n, "description": d, "width": w, "height": h, "triangles": t}))
             .collect();
-        println!("{}", serde_json::Value::Array(v));
+        outln!("{}", serde_json::Value::Array(v));
         return Ok(());
     }
     for (n, d, w, h, t) in rows {
@@ -103,7 +105,7 @@ pub fn run(a: Args) -> Result<()> {
         } else {
             ""
         };
-        println!("{n:<16} {w:>4}x{h:<4} {t:>6} triangles  {d}{def}");
+        outln!("{n:<16} {w:>4}x{h:<4} {t:>6} triangles  {d}{def}");
     }
     Ok(())
 }

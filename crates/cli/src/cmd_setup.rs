@@ -41,7 +41,7 @@ pub fn run(a: Args) -> Result<()> {
         Ok(())
     })?;
     let s = s.ok_or_else(|| anyhow!("no setup"))?;
-    println!(
+    outln!(
         "{} triangles, {} spans, {} command words ({} degenerate skipped); wrote {}",
         s.stats.triangles,
         s.stats.spans,
@@ -49,6 +49,6 @@ pub fn run(a: Args) -> Result<()> {
         s.stats.degenerate,
         out.display()
     );
-    println!("{}", crate::common::range_line(&s.stats));
+    outln!("{}", crate::common::range_line(&s.stats));
     Ok(())
 }

@@ -113,10 +113,10 @@ pub fn run(a: Args) -> Result<()> {
             "base_spec": base.name, "width_rule": "width = max(old width, int bits + frac + sign); loads keep the low bits they drop",
             "lengths": LENGTHS, "rows": rows, "plot": out.display().to_string(),
         });
-        println!("{v}");
+        outln!("{v}");
     } else {
         print_table(&rows, group, &base, method, &names);
-        println!("wrote {}", out.display());
+        outln!("wrote {}", out.display());
     }
     Ok(())
 }
@@ -129,16 +129,16 @@ fn print_table(
     names: &[String],
 ) {
     let longest = LENGTHS[LENGTHS.len() - 1];
-    println!(
+    outln!(
         "sweep of {}.frac (shipped: {}), mode of {}, scenes {}",
         group.field(),
         group.format(base).frac,
         method,
         names.join(",")
     );
-    println!("  width = max(shipped width, integer bits + frac + sign), loads keep the low bits they drop;");
-    println!("  errors in LSB vs the same method in f64");
-    println!(
+    outln!("  width = max(shipped width, integer bits + frac + sign), loads keep the low bits they drop;");
+    outln!("  errors in LSB vs the same method in f64");
+    outln!(
         "  {:>4} {:>5} {:>12} {:>14} {:>16}  {}",
         "frac",
         "width",
@@ -156,8 +156,8 @@ fn print_table(
     };
     for r in rows {
         match &r.invalid {
-            Some(e) => println!("  {:>4} {:>5} invalid spec: {e}", r.frac, "-"),
-            None => println!(
+            Some(e) => outln!("  {:>4} {:>5} invalid spec: {e}", r.frac, "-"),
+            None => outln!(
                 "  {:>4} {:>5} {:>12} {:>14} {:>16}  {}",
                 r.frac,
                 r.width.unwrap_or(0),

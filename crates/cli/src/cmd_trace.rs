@@ -102,37 +102,6 @@ impl std::fmt::Display for Output {
     }
 }
 
-/// Write a file atomically through an owned, seekable `File` (FST seeks back to its header):
-/// a temporary file beside `path`, renamed over it only when `write` succeeds.
-fn write_atomic_file(
-    path: &Path,
-    write: impl FnOnce(std::fs::File) -> Result<std::fs::File>,
-) -> Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
-    let tmp = tempfile::Builder::new()
-        .prefix(".shadelsi-")
-        .tempfile_in(&dir)
-        .with_context(|| format!("{}: cannot create the output file", path.display()))?;
-    let file = tmp
-        .reopen()
-        .with_context(|| format!("{}: cannot create the output file", path.display()))?;
-    let file = write(file).with_context(|| format!("{}: writing failed", path.display()))?;
-    drop(file);
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        let _ = tmp
-            .as_file()
-            .set_permissions(std::fs::Permissions::from_mode(0o644));
-    }
-    tmp.persist(path)
-        .map_err(|e| anyhow!("{}: cannot write: {}", path.display(), e.error))?;
-    Ok(())
-}
-
 /// A finished traced run: its result, and the first span's clocks when they were watched.
 struct Traced {
     result: RunResult,
@@ -247,7 +216,7 @@ pub fn write_trace(
             done = Some(t);
             Ok(())
         }),
-        Output::Fst => write_atomic_file(out, |file| {
+        Output::Fst => crate::output::write_atomic_file(out, "FST", |file| {
             let w = std::io::BufWriter::new(file);
             let sink = FstSink::new(w, &signals, &window, period)?;
             let (sink, t) = ctx.run(sink)?;
@@ -276,7 +245,7 @@ pub fn write_trace(
         "stopped by --max-clocks before the chip drained".to_string()
     };
     let size = std::fs::metadata(out).map(|m| m.len()).unwrap_or(0);
-    println!(
+    outln!(
         "traced {traced} clocks ({start}..{end}, {how}), {selected} signals, \
          scene {}, method {method}: wrote {} ({output}, {} bytes)",
         scene.name,
@@ -311,7 +280,7 @@ pub fn write_trace(
             clocks: view,
         });
         write_atomic(&path, |w| Ok(w.write_all(text.as_bytes())?))?;
-        println!(
+        outln!(
             "wrote {} (GTKWave save file: {} groups, clocks {view} in view)",
             path.display(),
             text.matches("\n-").count() / 2

@@ -1,7 +1,7 @@
 //! What every subcommand shares: the scene/method/spec arguments, loading them with errors
 //! that name the file and place, atomic output files, exit codes and progress bars.
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, Result};
 use clap::Args;
 use shadelsi_scene::ScreenScene;
 use shadelsi_setup::Method;
@@ -92,35 +92,7 @@ pub fn parse_method(s: &str) -> Result<Method> {
     })
 }
 
-/// Write a file atomically: the content goes to a temporary file beside `path`, which is
-/// renamed over `path` only when `write` succeeds. No partial file is ever left behind.
-pub fn write_atomic(path: &Path, write: impl FnOnce(&mut dyn Write) -> Result<()>) -> Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".shadelsi-")
-        .tempfile_in(&dir)
-        .with_context(|| format!("{}: cannot create the output file", path.display()))?;
-    {
-        let mut w = std::io::BufWriter::new(tmp.as_file_mut());
-        write(&mut w).with_context(|| format!("{}: writing failed", path.display()))?;
-        w.flush()
-            .with_context(|| format!("{}: writing failed", path.display()))?;
-    }
-    // Temporary files are private (0600); an output file gets the usual mode.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        let _ = tmp
-            .as_file()
-            .set_permissions(std::fs::Permissions::from_mode(0o644));
-    }
-    tmp.persist(path)
-        .map_err(|e| anyhow!("{}: cannot write: {}", path.display(), e.error))?;
-    Ok(())
-}
+pub use crate::output::write_atomic;
 
 /// Encode an 8-bit grey image as PNG into `w`.
 pub fn write_png_gray(w: &mut dyn Write, width: u32, height: u32, px: &[u8]) -> Result<()> {
@@ -166,6 +138,15 @@ pub fn progress(len: u64, what: &str) -> indicatif::ProgressBar {
     );
     pb.set_message(what.to_string());
     pb
+}
+
+/// clap's parser of a count that must be at least 1 (`--runs 0` is an error, not one run).
+pub fn at_least_one(s: &str) -> std::result::Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(0) => Err("must be at least 1".to_string()),
+        Ok(n) => Ok(n),
+        Err(e) => Err(e.to_string()),
+    }
 }
 
 /// A duration in nanoseconds, in a readable unit.

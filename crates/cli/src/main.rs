@@ -4,6 +4,8 @@
 //! and exit codes, and no shading logic or experiment of its own. Nothing depends on it;
 //! the library crates must not depend on it.
 
+#[macro_use]
+mod output;
 mod cmd_bench;
 mod cmd_compare;
 mod cmd_cosim;
@@ -117,6 +119,7 @@ enum Cmd {
 
 fn main() {
     let cli = Cli::parse();
+    output::install_cleanup();
     let r = match cli.cmd {
         Cmd::Render(a) => cmd_render::run(a),
         Cmd::Setup(a) => cmd_setup::run(a),
@@ -134,8 +137,10 @@ fn main() {
         Cmd::Curve(a) => cmd_curve::run(a),
         Cmd::Report(a) => cmd_report::run(a),
     };
+    output::flush_stdout();
     if let Err(e) = r {
-        eprintln!("error: {e:#}");
+        use std::io::Write;
+        let _ = writeln!(std::io::stderr(), "error: {e:#}");
         let code = if e.downcast_ref::<Failed>().is_some() {
             EXIT_FAIL
         } else {
