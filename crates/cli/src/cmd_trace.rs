@@ -75,6 +75,8 @@ pub fn run(a: Args) -> Result<()> {
             Ok(f) if f != Format::Vcd => f,
             _ => bail!("--format: unknown trace format `{f}`: expected csv or jsonl (or ndjson); `shadelsi vcd` writes VCD and FST"),
         },
+        // Standard output has no extension: CSV unless --format says otherwise.
+        None if out.as_os_str() == "-" => Format::Csv,
         None => Format::from_path(&out).map_err(|e| anyhow!("{e}; or name one with --format"))?,
     };
     if format == Format::Vcd || fst {
@@ -173,6 +175,9 @@ pub fn write_trace(
             "{}: is a directory; --out names the trace file",
             out.display()
         );
+    }
+    if gtkw && out.as_os_str() == "-" {
+        bail!("--gtkw: the save file names the dump file; it needs an --out file, not `-`");
     }
     // The signal list (it depends on the spec only), to check the filter before anything runs
     // or is written.

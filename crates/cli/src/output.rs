@@ -178,14 +178,31 @@ fn persist(tmp: tempfile::NamedTempFile, path: &Path) -> Result<()> {
     Ok(())
 }
 
-/// A write to standard output failed: a closed pipe ends quietly, else the error is returned.
-fn stdout_error(e: anyhow::Error) -> anyhow::Error {
-    if let Some(io) = e.chain().find_map(|c| c.downcast_ref::<io::Error>()) {
-        if io.kind() == io::ErrorKind::BrokenPipe {
-            stdout_failed(io);
+/// Standard output as an `--out` file: notes a closed pipe, whatever the writer makes of the
+/// error it returns.
+struct StdoutFile<'a> {
+    inner: io::StdoutLock<'a>,
+    broken: Option<io::Error>,
+}
+impl StdoutFile<'_> {
+    fn check<T>(&mut self, r: io::Result<T>) -> io::Result<T> {
+        if let Err(e) = &r {
+            if e.kind() == io::ErrorKind::BrokenPipe {
+                self.broken = Some(io::Error::from(io::ErrorKind::BrokenPipe));
+            }
         }
+        r
     }
-    e.context("standard output: writing failed")
+}
+impl Write for StdoutFile<'_> {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let r = self.inner.write(buf);
+        self.check(r)
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        let r = self.inner.flush();
+        self.check(r)
+    }
 }
 
 /// Write an output file: complete or absent (see the module doc); `-` is standard output.
@@ -199,7 +216,15 @@ pub fn write_atomic(path: &Path, write: impl FnOnce(&mut dyn Write) -> Result<()
     match target(path)? {
         Target::Stdout => {
             STDOUT_TAKEN.store(true, Ordering::Relaxed);
-            write_all(&mut io::stdout().lock()).map_err(stdout_error)
+            let mut out = StdoutFile {
+                inner: io::stdout().lock(),
+                broken: None,
+            };
+            let r = write_all(&mut out);
+            if let Some(e) = &out.broken {
+                stdout_failed(e);
+            }
+            r.context("standard output: writing failed")
         }
         Target::Direct(p) => {
             let mut f = std::fs::OpenOptions::new()
