@@ -44,7 +44,7 @@ pub struct Args {
     #[arg(long, value_name = "WxH")]
     pub mem: Option<String>,
     /// The most memory --mem may ask for, in MiB (the frame-buffer memories of the model
-    /// and the harnesses, estimated at MEM_BYTES_PER_PIXEL bytes a pixel, before allocating).
+    /// and the harnesses, estimated per pixel and checked before anything is allocated).
     #[arg(long, value_name = "MIB", default_value_t = 1024)]
     pub mem_limit: u64,
     /// Write the scene's command words (one hex word a line, the harnesses' input) and stop.

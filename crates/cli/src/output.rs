@@ -287,6 +287,12 @@ pub fn write_dir_atomic<T>(out: &Path, fill: impl FnOnce(&Path) -> Result<T>) ->
     let r = fill(tmp.path())?;
     let into = |e: io::Error| anyhow!("{}: cannot move the files into place: {e}", out.display());
     if !out.exists() {
+        // Temporary directories are private (0700); an output directory gets the usual mode.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let _ = std::fs::set_permissions(tmp.path(), std::fs::Permissions::from_mode(0o755));
+        }
         std::fs::rename(tmp.path(), out).map_err(into)?;
         drop(live);
         return Ok(r);

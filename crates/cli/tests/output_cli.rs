@@ -99,7 +99,7 @@ fn cosim_keep_takes_a_relative_dir() {
     let o = shadelsi(
         dir.path(),
         &[
-            "cosim", "--scene", "triangle", "--sim", "iverilog", "--keep", "rel/k",
+            "cosim", "--scene", "triangle", "--sim", "both", "--keep", "rel/k",
         ],
     )
     .output()
