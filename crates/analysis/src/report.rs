@@ -94,7 +94,7 @@ pub const SECTIONS: &[Section] = &[
             "--group",
             "s",
             "--bits",
-            "13..52",
+            "19..58",
             "--out",
             "docs/img/sweep-s.png",
         ]),
