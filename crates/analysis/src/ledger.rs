@@ -64,7 +64,7 @@ pub fn corpus_rows(spec: &Spec, dir: &std::path::Path) -> Result<Vec<(String, St
         for m in [Method::Gouraud, Method::KaiCubic] {
             let (ppc, avg, counters, setup) = scenes::throughput_of(spec, &scene, m)?;
             v.push((
-                scene.name.clone(),
+                format!("{} ({}x{})", scene.name, scene.width, scene.height),
                 StressRow {
                     triangles: setup.triangles,
                     method: m,
