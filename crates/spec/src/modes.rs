@@ -1,0 +1,104 @@
+//! The mode table: per mode its code, channels, polynomial degree, the adder schedule of
+//! each clock phase, and the registers its TRI and SPAN commands load.
+
+use crate::{RegId, Spec, CHANNEL_NAMES};
+use serde::{Deserialize, Serialize};
+
+/// One entry of the mode table.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModeSpec {
+    pub name: String,
+    pub code: u32,
+    /// Host methods that use this mode.
+    pub methods: Vec<String>,
+    /// Polynomial degree of each channel along x.
+    pub degree: u32,
+    /// Channels in use ("d", "s").
+    pub channels: Vec<String>,
+    /// Whether the output stage adds a power-table entry addressed by channel s.
+    pub specular_table: bool,
+    /// Adder assignment per clock phase: each entry is [destination, addend]; the destination
+    /// register takes destination + addend on the clock edge. One pixel takes `phases.len()`
+    /// clocks.
+    pub phases: Vec<Vec<[String; 2]>>,
+    /// Registers loaded once per triangle (TRI command), in word order after dz.
+    pub tri_regs: Vec<String>,
+    /// Registers loaded per span (SPAN command), in word order after z.
+    pub span_regs: Vec<String>,
+}
+
+/// The most clock phases (clocks per pixel) a mode may have in the model.
+pub const MAX_PHASES: usize = 2;
+/// Mode codes the model's mode decoder can hold (`2^bus.mode_bits` at most).
+pub const MAX_MODES: usize = 8;
+
+/// A mode with its register references resolved.
+#[derive(Debug, Clone)]
+pub struct Mode {
+    pub name: String,
+    pub code: u32,
+    pub methods: Vec<String>,
+    pub degree: u32,
+    pub channels: Vec<u8>,
+    pub specular_table: bool,
+    /// Per phase, per adder: (destination, addend).
+    pub phases: Vec<Vec<(RegId, RegId)>>,
+    pub tri_regs: Vec<RegId>,
+    pub span_regs: Vec<RegId>,
+}
+
+impl Mode {
+    pub fn clocks_per_pixel(&self) -> u32 {
+        self.phases.len() as u32
+    }
+    /// Distinct adders used (the widest phase).
+    pub fn adders_used(&self) -> usize {
+        self.phases.iter().map(|p| p.len()).max().unwrap_or(0)
+    }
+}
+
+impl Spec {
+    /// Resolve the mode table.
+    pub fn modes(&self) -> Vec<Mode> {
+        self.modes
+            .iter()
+            .map(|m| Mode {
+                name: m.name.clone(),
+                code: m.code,
+                methods: m.methods.clone(),
+                degree: m.degree,
+                channels: m
+                    .channels
+                    .iter()
+                    .map(|c| CHANNEL_NAMES.iter().position(|n| n == c).unwrap() as u8)
+                    .collect(),
+                specular_table: m.specular_table,
+                phases: m
+                    .phases
+                    .iter()
+                    .map(|p| {
+                        p.iter()
+                            .map(|[d, a]| (RegId::parse(d).unwrap(), RegId::parse(a).unwrap()))
+                            .collect()
+                    })
+                    .collect(),
+                tri_regs: m
+                    .tri_regs
+                    .iter()
+                    .map(|r| RegId::parse(r).unwrap())
+                    .collect(),
+                span_regs: m
+                    .span_regs
+                    .iter()
+                    .map(|r| RegId::parse(r).unwrap())
+                    .collect(),
+            })
+            .collect()
+    }
+
+    /// The mode with this name.
+    pub fn mode_by_name(&self, name: &str) -> Option<Mode> {
+        self.modes().into_iter().find(|m| m.name == name)
+    }
+}
