@@ -14,7 +14,7 @@ use crate::format::{
 use crate::math::{normalize, V3};
 use crate::project::{project_all, Pending};
 use crate::shapes::{self, WorldMesh};
-use crate::{halfway, Loaded, Material, ScreenMesh, ScreenScene, TriangleCounts};
+use crate::{halfway, Loaded, Material, SceneBounds, ScreenMesh, ScreenScene, TriangleCounts};
 
 /// Largest frame side of the built-in hw-spec, `2^coord_bits - 1` (4095 for 12-bit screen
 /// coordinates); for [`crate::stress_scene`], which is made for the built-in chip.
@@ -251,7 +251,8 @@ fn kinds(m: &MeshDef) -> Vec<(&'static str, Kind<'_>)> {
 const KINDS: &str =
     "`uv_sphere`, `icosphere`, `torus`, `cylinder`, `plane`, `obj` or `screen_triangles`";
 
-/// The whole scene.
+/// The whole scene: the frame, the materials, the light, every mesh (a fit camera needs
+/// their bounds), then the camera and the projection to screen space.
 pub(crate) fn build(
     sf: SceneFile,
     file: &str,
@@ -260,6 +261,52 @@ pub(crate) fn build(
     limits: &crate::Limits,
 ) -> Result<Loaded, SceneError> {
     let cx = Ctx { file };
+    let (width, height) = frame_size(&cx, &sf, limits)?;
+    let table = material_table(&cx, &sf, limits)?;
+    let light = cx.unit("light.direction", sf.light.direction, "light direction")?;
+
+    let mut warnings = table.gloss_warnings;
+    let (pending, mut counts) = gather_meshes(
+        &cx,
+        &sf.meshes,
+        &table.by_name,
+        (width, height),
+        base_dir,
+        &mut warnings,
+    )?;
+    let view = project_scene(
+        &cx,
+        &sf,
+        pending,
+        (width, height),
+        &mut counts,
+        &mut warnings,
+    )?;
+
+    let light = match &view.camera {
+        Some(c) => normalize(c.direction_to_screen(light)).unwrap_or(light),
+        None => light,
+    };
+    let scene = ScreenScene {
+        name: sf.name.unwrap_or_else(|| default_name.to_string()),
+        width,
+        height,
+        light,
+        halfway: halfway(light),
+        materials: table.materials,
+        meshes: view.meshes,
+        warnings,
+        notes: view.notes,
+    };
+    Ok(Loaded {
+        scene,
+        counts,
+        bounds: view.bounds,
+    })
+}
+
+/// The frame's width and height, each within what the chip's screen coordinates reach.
+fn frame_size(cx: &Ctx, sf: &SceneFile, limits: &crate::Limits) -> Result<(u32, u32), SceneError> {
     let max = limits.max_side();
     for (field, v) in [("width", sf.width), ("height", sf.height)] {
         if !(1..=max).contains(&v) {
@@ -273,9 +320,23 @@ pub(crate) fn build(
             ));
         }
     }
-    let (width, height) = (sf.width, sf.height);
+    Ok((sf.width, sf.height))
+}
 
-    // Materials: index 0 is the default, then the named ones in name order.
+/// The file's materials, checked: index 0 is the default, then the named ones in name order.
+struct MaterialTable {
+    materials: Vec<Material>,
+    /// Index into `materials` of each named material.
+    by_name: BTreeMap<String, usize>,
+    /// One warning per material the hw-spec's error budget does not keep within 1 LSB.
+    gloss_warnings: Vec<String>,
+}
+
+fn material_table(
+    cx: &Ctx,
+    sf: &SceneFile,
+    limits: &crate::Limits,
+) -> Result<MaterialTable, SceneError> {
     let mut materials = Vec::new();
     match &sf.material {
         Some(m) => {
@@ -292,102 +353,147 @@ pub(crate) fn build(
     }
     let labels = std::iter::once("material".to_string())
         .chain(sf.materials.keys().map(|n| format!("materials.{n}")));
-    let gloss_warnings: Vec<String> = labels
+    let gloss_warnings = labels
         .zip(&materials)
         .filter_map(|(label, m)| glossy_warning(limits.spec(), &label, m))
         .collect();
+    Ok(MaterialTable {
+        materials,
+        by_name,
+        gloss_warnings,
+    })
+}
 
-    let light = cx.unit("light.direction", sf.light.direction, "light direction")?;
-
-    // Light and normals are in world space when a camera is involved.
-    let world = sf.camera.is_some() || sf.meshes.iter().any(|m| m.screen_triangles.is_none());
-
-    // Every mesh first (a fit camera needs their bounds), then the camera, then projection.
-    let mut pending: Vec<Pending> = Vec::new();
+/// Every mesh of the file in order, checked and built: screen meshes final, the others in
+/// world space awaiting the camera. Screen meshes are counted here (all read, all drawn).
+fn gather_meshes(
+    cx: &Ctx,
+    defs: &[MeshDef],
+    by_name: &BTreeMap<String, usize>,
+    frame: (u32, u32),
+    base_dir: &Path,
+    warnings: &mut Vec<String>,
+) -> Result<(Vec<Pending>, TriangleCounts), SceneError> {
+    let mut pending = Vec::new();
     let mut counts = TriangleCounts::default();
-    let mut warnings = gloss_warnings;
-    let mut notes = Vec::new();
-    if sf.meshes.is_empty() {
+    if defs.is_empty() {
         warnings.push("the scene has no meshes".to_string());
     }
-    for (i, def) in sf.meshes.iter().enumerate() {
-        let base = format!("meshes[{i}]");
-        let mut kinds = kinds(def);
-        let (kind, what) = match kinds.as_slice() {
-            [_] => kinds.remove(0),
-            [] => return Err(cx.err(base, format!("a mesh needs one of {KINDS}; found none"))),
-            [(a, _), (b, _), ..] => {
-                return Err(cx.err(
-                    base,
-                    format!("a mesh has exactly one of {KINDS}; found both `{a}` and `{b}`"),
-                ))
-            }
-        };
-        let material = match &def.material {
-            None => 0,
-            Some(name) => *by_name.get(name).ok_or_else(|| {
-                let known: Vec<String> = by_name.keys().map(|k| format!("`{k}`")).collect();
-                cx.err(
-                    format!("{base}.material"),
-                    format!(
-                        "unknown material `{name}` (named materials: {})",
-                        if known.is_empty() {
-                            "none".to_string()
-                        } else {
-                            known.join(", ")
-                        }
-                    ),
-                )
-            })?,
-        };
-        let label = format!("{base} ({kind})");
-
-        if let Kind::Screen(st) = what {
-            if def.transform.is_some() {
-                return Err(cx.err(
-                    format!("{base}.transform"),
-                    "screen_triangles are already in screen space and take no transform",
-                ));
-            }
-            let mesh = screen_triangles(
-                &cx,
-                &base,
-                st,
-                material,
-                width,
-                height,
-                &label,
-                &mut warnings,
-            )?;
+    for (i, def) in defs.iter().enumerate() {
+        let p = pending_mesh(cx, i, def, by_name, frame, base_dir, warnings)?;
+        if let Pending::Screen(mesh) = &p {
             counts.read += mesh.triangles.len();
             counts.drawn += mesh.triangles.len();
-            pending.push(Pending::Screen(mesh));
-            continue;
         }
+        pending.push(p);
+    }
+    Ok((pending, counts))
+}
 
-        let mut wm = world_mesh(&cx, &base, &label, what, base_dir, &mut warnings)?;
-        if let Some(t) = &def.transform {
-            transform(&cx, &format!("{base}.transform"), &mut wm, t)?;
-        }
-        if wm.positions.iter().flatten().any(|c| !c.is_finite()) {
-            let field = match def.transform {
-                Some(_) => format!("{base}.transform"),
-                None => base.clone(),
-            };
+/// One mesh (`meshes[i]`): its one kind, its material, its triangles.
+fn pending_mesh(
+    cx: &Ctx,
+    i: usize,
+    def: &MeshDef,
+    by_name: &BTreeMap<String, usize>,
+    (width, height): (u32, u32),
+    base_dir: &Path,
+    warnings: &mut Vec<String>,
+) -> Result<Pending, SceneError> {
+    let base = format!("meshes[{i}]");
+    let mut kinds = kinds(def);
+    let (kind, what) = match kinds.as_slice() {
+        [_] => kinds.remove(0),
+        [] => return Err(cx.err(base, format!("a mesh needs one of {KINDS}; found none"))),
+        [(a, _), (b, _), ..] => {
             return Err(cx.err(
-                field,
-                "the coordinates are too large (not finite after the transform)",
+                base,
+                format!("a mesh has exactly one of {KINDS}; found both `{a}` and `{b}`"),
+            ))
+        }
+    };
+    let material = mesh_material(cx, &base, def, by_name)?;
+    let label = format!("{base} ({kind})");
+
+    if let Kind::Screen(st) = what {
+        if def.transform.is_some() {
+            return Err(cx.err(
+                format!("{base}.transform"),
+                "screen_triangles are already in screen space and take no transform",
             ));
         }
-        pending.push(Pending::World {
-            mesh: wm,
-            base,
-            label,
-            material,
-            two_sided: def.two_sided,
-        });
+        let mesh = screen_triangles(cx, &base, st, material, width, height, &label, warnings)?;
+        return Ok(Pending::Screen(mesh));
     }
 
+    let mut wm = world_mesh(cx, &base, &label, what, base_dir, warnings)?;
+    if let Some(t) = &def.transform {
+        transform(cx, &format!("{base}.transform"), &mut wm, t)?;
+    }
+    if wm.positions.iter().flatten().any(|c| !c.is_finite()) {
+        let field = match def.transform {
+            Some(_) => format!("{base}.transform"),
+            None => base.clone(),
+        };
+        return Err(cx.err(
+            field,
+            "the coordinates are too large (not finite after the transform)",
+        ));
+    }
+    Ok(Pending::World {
+        mesh: wm,
+        base,
+        label,
+        material,
+        two_sided: def.two_sided,
+    })
+}
+
+/// The index of a mesh's material: 0 (the default) when it names none.
+fn mesh_material(
+    cx: &Ctx,
+    base: &str,
+    def: &MeshDef,
+    by_name: &BTreeMap<String, usize>,
+) -> Result<usize, SceneError> {
+    let Some(name) = &def.material else {
+        return Ok(0);
+    };
+    by_name.get(name).copied().ok_or_else(|| {
+        let known: Vec<String> = by_name.keys().map(|k| format!("`{k}`")).collect();
+        cx.err(
+            format!("{base}.material"),
+            format!(
+                "unknown material `{name}` (named materials: {})",
+                if known.is_empty() {
+                    "none".to_string()
+                } else {
+                    known.join(", ")
+                }
+            ),
+        )
+    })
+}
+
+/// The camera (when any mesh is in world space), the scene's bounds, and the meshes in
+/// screen space.
+struct View {
+    camera: Option<Camera>,
+    bounds: SceneBounds,
+    meshes: Vec<ScreenMesh>,
+    notes: Vec<String>,
+}
+
+fn project_scene(
+    cx: &Ctx,
+    sf: &SceneFile,
+    pending: Vec<Pending>,
+    (width, height): (u32, u32),
+    counts: &mut TriangleCounts,
+    warnings: &mut Vec<String>,
+) -> Result<View, SceneError> {
+    // Light and normals are in world space when a camera is involved.
+    let world = sf.camera.is_some() || sf.meshes.iter().any(|m| m.screen_triangles.is_none());
     let all = bounds_of(pending.iter().filter_map(Pending::world));
     let camera = if world {
         Some(cx.camera(&sf.camera, all.as_ref(), width, height)?)
@@ -399,35 +505,21 @@ pub(crate) fn build(
         _ => FitDef::default(),
     };
     let bounds = scene_bounds(&pending, all, &fit_def, width, height);
+    let mut notes = Vec::new();
     let meshes = project_all(
-        file,
+        cx.file,
         pending,
         camera.as_ref(),
         (width, height),
-        &mut counts,
-        &mut warnings,
+        counts,
+        warnings,
         &mut notes,
     )?;
-
-    let light = match &camera {
-        Some(c) => normalize(c.direction_to_screen(light)).unwrap_or(light),
-        None => light,
-    };
-    let scene = ScreenScene {
-        name: sf.name.unwrap_or_else(|| default_name.to_string()),
-        width,
-        height,
-        light,
-        halfway: halfway(light),
-        materials,
-        meshes,
-        warnings,
-        notes,
-    };
-    Ok(Loaded {
-        scene,
-        counts,
+    Ok(View {
+        camera,
         bounds,
+        meshes,
+        notes,
     })
 }
 
