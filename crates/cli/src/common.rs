@@ -162,19 +162,6 @@ pub fn fmt_ns(ns: f64) -> String {
     }
 }
 
-/// The median of some measurements (0 for none).
-pub fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(|a, b| a.total_cmp(b));
-    let n = v.len();
-    if n == 0 {
-        0.0
-    } else if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        (v[n / 2 - 1] + v[n / 2]) / 2.0
-    }
-}
-
 /// The register-range contract's counts of a setup, as one summary line.
 pub fn range_line(s: &shadelsi_setup::SetupStats) -> String {
     let r = &s.range;

@@ -7,11 +7,18 @@
 //!   the verdict `shadelsi compare` reports.
 //! - [`sweep`]: register fraction bits against error, and the span length where 1 LSB breaks;
 //!   [`plot`] draws it.
+//! - [`bench`]: the simulator's speed (untraced and traced to trace files) and the chip's
+//!   pixels per clock, as `shadelsi bench` reports them.
+//! - [`colour`]: the model's frame in colour through a material plane beside the frame buffer
+//!   (`shadelsi render --rgb`).
 //!
-//! The CLI (`shadelsi compare`, `shadelsi sweep`) calls these and only parses and prints;
-//! tests call the same functions. It uses the spec, scene, raster, setup, hw and reference
-//! crates; it must not depend on the trace, RTL or CLI crates.
+//! The CLI (`shadelsi compare`, `shadelsi sweep`, `shadelsi bench`, `shadelsi render`) calls
+//! these and only parses and prints; tests call the same functions. It uses the spec, scene,
+//! raster, setup, hw, reference and trace crates (trace only for the bench's traced runs); it
+//! must not depend on the RTL or CLI crates.
 
+pub mod bench;
+pub mod colour;
 pub mod compare;
 pub mod model;
 pub mod plot;
