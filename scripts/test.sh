@@ -8,6 +8,8 @@ if ! command -v cargo >/dev/null 2>&1; then
   echo "error: cargo is not installed (the tests need a Rust toolchain)" >&2
   exit 2
 fi
+# Goldens are blessed only by an explicit SHADELSI_BLESS=1 run, never by the suite itself.
+unset SHADELSI_BLESS
 ./scripts/install-hdl-tools.sh
 cargo fmt --all -- --check
 cargo clippy --workspace --all-targets -- -D warnings

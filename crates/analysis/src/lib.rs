@@ -12,9 +12,10 @@
 //! * [`report`]: one list of generated blocks and the command that rebuilds or checks them
 //!   (`shadelsi report`).
 //!
-//! It depends on the library crates (spec, scene, setup, hw, reference, lab) and must not depend on
-//! the CLI; sections whose logic still lives in the CLI (sweep, bench) are run as `shadelsi`
-//! subcommands by path.
+//! It depends on the library crates (spec, scene, setup, hw, reference, lab) and must not
+//! depend on the CLI crate. The sweep and bench sections quote what `shadelsi sweep` and
+//! `shadelsi bench --json` print (their logic is `shadelsi_lab`'s), so they run the binary by
+//! path.
 
 pub mod curve;
 pub mod figures;

@@ -104,7 +104,7 @@ pub fn run(a: Args) -> Result<()> {
         outln!("  histogram |error|:count  {}", histogram_line(diff));
         outln!("{}", crate::common::range_line(&model.setup));
         if let Some((x, y, m, r)) = diff.first_mismatch {
-            outln!("  first pixel over the bound: ({x}, {y}) model {m} reference {r}");
+            outln!("  first pixel over 1 LSB: ({x}, {y}) model {m} reference {r}");
         }
         if !c.chip_ok() {
             outln!(
@@ -120,7 +120,15 @@ pub fn run(a: Args) -> Result<()> {
         if let Some(p) = &a.heatmap {
             outln!("wrote {}", p.display());
         }
-        outln!("{}", if pass { "PASS" } else { "FAIL" });
+        // Against Phong only the coverage is a verdict; the error is the method's, reported.
+        let verdict = match (pass, against) {
+            (false, _) => "FAIL",
+            (true, Against::Same) => "PASS",
+            (true, Against::Phong) => {
+                "PASS (coverage identical; the error against Phong is reported, not bounded)"
+            }
+        };
+        outln!("{verdict}");
     }
     match c.failure() {
         Some(why) => Err(Failed(why).into()),

@@ -159,7 +159,12 @@ fn temp_beside(path: &Path) -> Result<(tempfile::NamedTempFile, Live)> {
     let tmp = tempfile::Builder::new()
         .prefix(".shadelsi-")
         .tempfile_in(parent_dir(path))
-        .with_context(|| format!("{}: cannot create the output file", path.display()))?;
+        // The io error only: tempfile's own message names its random temporary path.
+        .map_err(|e| {
+            let text = e.to_string();
+            let cause = text.split(" at path ").next().unwrap_or(&text).to_string();
+            anyhow!("{}: cannot create the output file: {cause}", path.display())
+        })?;
     let live = Live::new(tmp.path());
     Ok((tmp, live))
 }

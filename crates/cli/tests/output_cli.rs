@@ -260,3 +260,31 @@ fn cosim_mem_is_bounded_before_allocating() {
         assert!(text(&o).contains("--mem-limit"), "{mem}: {}", text(&o));
     }
 }
+
+#[test]
+fn an_uncreatable_output_names_the_path_asked_for_not_a_temporary_one() {
+    let d = tempfile::tempdir().unwrap();
+    let o = shadelsi(
+        d.path(),
+        &[
+            "render",
+            "--scene",
+            "triangle",
+            "--out",
+            "no/such/dir/x.png",
+        ],
+    )
+    .output()
+    .unwrap();
+    no_panic(&o);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let t = text(&o);
+    assert!(
+        t.contains("no/such/dir/x.png: cannot create the output file"),
+        "{t}"
+    );
+    assert!(
+        !t.contains(".shadelsi-"),
+        "the message leaks a temporary name: {t}"
+    );
+}

@@ -1,6 +1,6 @@
 //! The shading methods: for one triangle, the normal control points and the channel
 //! polynomials d(x, y) (diffuse, in output LSB) and s(x, y) (the specular argument N.H).
-//! Follows ../shared/method.md (sections 3 to 8).
+//! Follows docs/method.md (sections 3 to 8).
 
 use crate::poly::Poly2;
 use serde::Serialize;
