@@ -10,7 +10,8 @@ use shadelsi_scene::ScreenScene;
 use shadelsi_setup::{Setup, SetupOptions};
 use shadelsi_spec::Spec;
 use shadelsi_trace::{
-    gtkw_save_file, ClockRange, FirstSpan, Format, FstSink, GtkwView, Sink, VcdTimescale, Window,
+    gtkw_first_span_view, gtkw_group_count, gtkw_save_file, ClockRange, FirstSpan, Format, FstSink,
+    GtkwView, Sink, VcdTimescale, Window,
 };
 use std::path::Path;
 
@@ -167,9 +168,9 @@ pub fn write_trace(
     let scene = common.scene()?;
     let method = common.method()?;
     let window = wa.window()?;
-    if wa.max_clocks == Some(0) {
-        bail!("--max-clocks: must be at least 1");
-    }
+    let limit = window
+        .run_limit(wa.max_clocks)
+        .map_err(|e| anyhow!("{e}"))?;
     if out.is_dir() {
         bail!(
             "{}: is a directory; --out names the trace file",
@@ -187,19 +188,6 @@ pub fn write_trace(
         .map_err(|e| anyhow!("--signals: {e}"))?;
     let selected = sel.len();
     let start = window.clocks.start;
-    if let Some(m) = wa.max_clocks {
-        if m <= start {
-            bail!(
-                "--cycles {}: the window starts at clock {start}, but --max-clocks {m} stops the run before it",
-                window.clocks
-            );
-        }
-    }
-    // Stop at the end of the window: nothing after it is traced.
-    let limit = match (wa.max_clocks, window.clocks.end) {
-        (Some(m), Some(e)) => Some(m.min(e)),
-        (m, e) => m.or(e),
-    };
     let setup = do_setup(&spec, &scene, method, SetupOptions::default())?;
 
     let ctx = Run {
@@ -258,23 +246,7 @@ pub fn write_trace(
         size
     );
     if gtkw {
-        // The first span, with the two clocks before it and the output stage's and writer's
-        // clocks after it; the window's first clocks when no span started in it.
-        let view = match span {
-            // At least 16 clocks, so that a one-pixel span shows its neighbours.
-            Some(s) => {
-                let from = s.start.saturating_sub(2).max(start);
-                let to = s.end.map_or(end, |e| (e + 4).max(from + 16));
-                ClockRange {
-                    start: from,
-                    end: Some(to.min(end)),
-                }
-            }
-            None => ClockRange {
-                start,
-                end: Some(end.min(start + 64)),
-            },
-        };
+        let view = gtkw_first_span_view(span, start, end);
         let path = out.with_extension("gtkw");
         let dump = std::fs::canonicalize(out).unwrap_or_else(|_| out.to_path_buf());
         let text = gtkw_save_file(&GtkwView {
@@ -288,7 +260,7 @@ pub fn write_trace(
         outln!(
             "wrote {} (GTKWave save file: {} groups, clocks {view} in view)",
             path.display(),
-            text.matches("\n-").count() / 2
+            gtkw_group_count(&text)
         );
     }
     if r.status.errors != 0 {

@@ -207,6 +207,33 @@ impl<P: Probe> Probe for FirstSpan<P> {
     }
 }
 
+/// The clocks a saved view shows: the first span that started in the traced clocks
+/// `start..end`, from two clocks before it to the output stage's and writer's clocks after it
+/// (at least 16 clocks, so a one-pixel span shows its neighbours); the first 64 traced clocks
+/// when no span started.
+pub fn gtkw_first_span_view(span: Option<ClockRange>, start: u64, end: u64) -> ClockRange {
+    match span {
+        Some(s) => {
+            let from = s.start.saturating_sub(2).max(start);
+            let to = s.end.map_or(end, |e| (e + 4).max(from + 16));
+            ClockRange {
+                start: from,
+                end: Some(to.min(end)),
+            }
+        }
+        None => ClockRange {
+            start,
+            end: Some(end.min(start + 64)),
+        },
+    }
+}
+
+/// How many groups a save file made by [`gtkw_save_file`] opens (each group is a begin and an
+/// end marker line, both starting with `-`).
+pub fn gtkw_group_count(save_file: &str) -> usize {
+    save_file.matches("\n-").count() / 2
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

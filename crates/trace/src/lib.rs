@@ -49,7 +49,10 @@ mod window;
 pub use csv::CsvSink;
 pub use diff::{diff_trace_files, diff_traces, DiffReport, Divergence, LengthMismatch, Side};
 pub use fst::FstSink;
-pub use gtkw::{gtkw_group, gtkw_save_file, gtkw_trace_name, FirstSpan, GtkwView, GTKW_GROUPS};
+pub use gtkw::{
+    gtkw_first_span_view, gtkw_group, gtkw_group_count, gtkw_save_file, gtkw_trace_name, FirstSpan,
+    GtkwView, GTKW_GROUPS,
+};
 pub use jsonl::JsonlSink;
 pub use num::{format_vcd_vector, signed_value};
 pub use vcd::{vcd_id, VcdSink, VcdTimescale};

@@ -136,6 +136,27 @@ impl Window {
 
     /// True when `clock` is in the window.
     #[inline]
+    /// The clock the run stops at: the end of the window (nothing after it is traced) or
+    /// `max_clocks`, whichever comes first. An error when `max_clocks` is 0 or stops the run
+    /// before the window starts.
+    pub fn run_limit(&self, max_clocks: Option<u64>) -> Result<Option<u64>, String> {
+        let start = self.clocks.start;
+        match max_clocks {
+            Some(0) => return Err("--max-clocks: must be at least 1".to_string()),
+            Some(m) if m <= start => {
+                return Err(format!(
+                    "--cycles {}: the window starts at clock {start}, but --max-clocks {m} \
+                     stops the run before it",
+                    self.clocks
+                ))
+            }
+            _ => {}
+        }
+        Ok(match (max_clocks, self.clocks.end) {
+            (Some(m), Some(e)) => Some(m.min(e)),
+            (m, e) => m.or(e),
+        })
+    }
     pub fn contains(&self, clock: u64) -> bool {
         self.clocks.contains(clock)
     }
