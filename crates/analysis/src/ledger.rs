@@ -25,12 +25,12 @@ pub struct StressRow {
     pub ppc: f64,
 }
 
-/// The stress meshes of `shadelsi bench` (2,000 and 100,000 triangles at 1920x1080) with
+/// The stress meshes of `shadelsi bench` (2,000 and 100,000 triangles in its frame) with
 /// Gouraud and the cubic.
 pub fn stress_rows(spec: &Spec) -> Result<Vec<StressRow>, String> {
     let mut v = Vec::new();
     for n in [2_000, 100_000] {
-        let scene = shadelsi_scene::stress_scene(n, 1920, 1080);
+        let scene = shadelsi_lab::bench::stress_scene(n);
         for m in [Method::Gouraud, Method::KaiCubic] {
             let (ppc, avg, counters, setup) = scenes::throughput_of(spec, &scene, m)?;
             v.push(StressRow {
@@ -104,8 +104,9 @@ pub fn corpus_markdown(rows: &[(String, StressRow)], dir: &str) -> String {
 }
 
 pub fn stress_markdown(rows: &[StressRow]) -> String {
-    let mut s = String::from(
-        "| stress mesh (1920x1080) | method | avg span (px) | command words | pixels | clocks | pixels/clock |\n\
+    let [w, h] = shadelsi_lab::bench::STRESS_SIZE;
+    let mut s = format!(
+        "| stress mesh ({w}x{h}) | method | avg span (px) | command words | pixels | clocks | pixels/clock |\n\
          |---|---|---:|---:|---:|---:|---:|\n",
     );
     for r in rows {
@@ -173,8 +174,9 @@ pub fn bench_markdown(
          | figure | value | target |\n| --- | --- | --- |\n"
     );
     let setup = f(full, "setup_seconds");
+    let [w, h] = shadelsi_lab::bench::STRESS_SIZE;
     s += &format!(
-        "| setup, {}-triangle stress mesh at 1920x1080, kai-cubic | {:.3} s ({:.0} triangles/s) | < 1 s: {} |\n",
+        "| setup, {}-triangle stress mesh at {w}x{h}, kai-cubic | {:.3} s ({:.0} triangles/s) | < 1 s: {} |\n",
         f(full, "stress_triangles"),
         setup,
         f(full, "setup_triangles_per_s"),

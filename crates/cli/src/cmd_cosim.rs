@@ -263,7 +263,7 @@ fn bench_words(spec: &Spec, a: &Args) -> Result<(String, (u32, u32), Vec<u64>)> 
         let what = format!("scene {}, method {}", scene.name, a.method);
         return Ok((what, (scene.width, scene.height), words));
     }
-    let scene = shadelsi_scene::stress_scene(a.triangles, 1920, 1080);
+    let scene = shadelsi_lab::bench::stress_scene(a.triangles);
     let s = do_setup(
         spec,
         &scene,
@@ -274,8 +274,10 @@ fn bench_words(spec: &Spec, a: &Args) -> Result<(String, (u32, u32), Vec<u64>)> 
         },
     )?;
     let what = format!(
-        "stress scene, {} triangles, 1920x1080, kai-cubic",
-        scene.triangle_count()
+        "stress scene, {} triangles, {}x{}, kai-cubic",
+        scene.triangle_count(),
+        scene.width,
+        scene.height
     );
     Ok((what, (scene.width, scene.height), s.words))
 }

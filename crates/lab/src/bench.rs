@@ -18,6 +18,11 @@ use std::time::Instant;
 
 /// The stress mesh's frame (the size of a full-HD screen).
 pub const STRESS_SIZE: [u32; 2] = [1920, 1080];
+/// The bench's stress mesh of `triangles` triangles, in its frame ([`STRESS_SIZE`]): what
+/// `bench`, `cosim --bench` and the report's stress tables all run.
+pub fn stress_scene(triangles: usize) -> shadelsi_scene::ScreenScene {
+    shadelsi_scene::stress_scene(triangles, STRESS_SIZE[0], STRESS_SIZE[1])
+}
 /// At most this many first clocks of the stress stream are traced: the files stay a sensible
 /// size, and the untraced rate is measured on the same window.
 pub const TRACE_WINDOW_CLOCKS: u64 = 2_000_000;
@@ -190,7 +195,7 @@ fn rate(r: &RunResult, seconds: f64) -> f64 {
 /// Measure what `opts` asks for on the chip of `spec`.
 pub fn run(spec: &Spec, opts: &BenchOptions) -> Result<Bench, BenchError> {
     let runs = opts.runs.max(1);
-    let stress = shadelsi_scene::stress_scene(opts.triangles, STRESS_SIZE[0], STRESS_SIZE[1]);
+    let stress = stress_scene(opts.triangles);
     let (setup_seconds, s) = setup_figures(spec, &stress, runs)?;
     let model = model_figures(spec, &stress, &s, runs)?;
     if opts.model_only {
