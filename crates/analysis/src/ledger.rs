@@ -10,6 +10,7 @@ use shadelsi_hw::pixels_per_clock;
 use shadelsi_reference::machband::MachTable;
 use shadelsi_reference::RefMethod;
 use shadelsi_scene::math::{add, length, scale, sub};
+use shadelsi_scene::ScreenScene;
 use shadelsi_setup::Method;
 use shadelsi_spec::Spec;
 
@@ -25,6 +26,20 @@ pub struct StressRow {
     pub ppc: f64,
 }
 
+/// One scene and method's throughput row (`triangles`: those the setup drew).
+fn throughput_row(spec: &Spec, scene: &ScreenScene, m: Method) -> Result<StressRow, String> {
+    let (ppc, avg, counters, setup) = scenes::throughput_of(spec, scene, m)?;
+    Ok(StressRow {
+        triangles: setup.triangles,
+        method: m,
+        avg_span: avg,
+        words: setup.words,
+        pixels: counters.pixels,
+        clocks: counters.clocks,
+        ppc,
+    })
+}
+
 /// The stress meshes of `shadelsi bench` (2,000 and 100,000 triangles in its frame) with
 /// Gouraud and the cubic.
 pub fn stress_rows(spec: &Spec) -> Result<Vec<StressRow>, String> {
@@ -32,15 +47,9 @@ pub fn stress_rows(spec: &Spec) -> Result<Vec<StressRow>, String> {
     for n in [2_000, 100_000] {
         let scene = shadelsi_lab::bench::stress_scene(n);
         for m in [Method::Gouraud, Method::KaiCubic] {
-            let (ppc, avg, counters, setup) = scenes::throughput_of(spec, &scene, m)?;
             v.push(StressRow {
                 triangles: n,
-                method: m,
-                avg_span: avg,
-                words: setup.words,
-                pixels: counters.pixels,
-                clocks: counters.clocks,
-                ppc,
+                ..throughput_row(spec, &scene, m)?
             });
         }
     }
@@ -62,18 +71,9 @@ pub fn corpus_rows(spec: &Spec, dir: &std::path::Path) -> Result<Vec<(String, St
     for f in files {
         let scene = shadelsi_scene::load(&f).map_err(|e| e.to_string())?;
         for m in [Method::Gouraud, Method::KaiCubic] {
-            let (ppc, avg, counters, setup) = scenes::throughput_of(spec, &scene, m)?;
             v.push((
                 format!("{} ({}x{})", scene.name, scene.width, scene.height),
-                StressRow {
-                    triangles: setup.triangles,
-                    method: m,
-                    avg_span: avg,
-                    words: setup.words,
-                    pixels: counters.pixels,
-                    clocks: counters.clocks,
-                    ppc,
-                },
+                throughput_row(spec, &scene, m)?,
             ));
         }
     }
