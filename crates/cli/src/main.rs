@@ -11,6 +11,7 @@ mod cmd_compare;
 mod cmd_cosim;
 mod cmd_curve;
 mod cmd_diff_trace;
+mod cmd_explore;
 mod cmd_machband;
 mod cmd_reference;
 mod cmd_render;
@@ -115,6 +116,11 @@ enum Cmd {
         after_help = "Examples:\n  shadelsi report\n  shadelsi report --check\n  shadelsi report --only curve,ledger"
     )]
     Report(cmd_report::Args),
+    /// Explore a grid of spec variants, methods and scenes: one JSON line a point, the Pareto frontier.
+    #[command(
+        after_help = "Examples:\n  shadelsi explore docs/explore/corpus-grid.json --out corpus.jsonl --jobs 2\n  shadelsi explore grid.json --out part-1.jsonl --shard 1/4\n  shadelsi explore --merge part-*.jsonl --out all.jsonl"
+    )]
+    Explore(cmd_explore::Args),
 }
 
 fn main() {
@@ -136,6 +142,7 @@ fn main() {
         Cmd::Cosim(a) => cmd_cosim::run(a),
         Cmd::Curve(a) => cmd_curve::run(a),
         Cmd::Report(a) => cmd_report::run(a),
+        Cmd::Explore(a) => cmd_explore::run(a),
     };
     output::flush_stdout();
     if let Err(e) = r {

@@ -1,0 +1,150 @@
+//! The JSON Lines file of a run: one [`Record`] a line. A line is written with one `write` of
+//! the whole line and its newline, so an interrupted run leaves whole lines and at most one
+//! torn last line (no newline); reading takes the whole lines, and the appender cuts the torn
+//! tail off before it appends. A complete line that does not parse is an error naming the
+//! file, line and column (the file is not the explorer's, or was edited).
+
+use crate::point::Record;
+use crate::ExploreError;
+use std::collections::HashMap;
+use std::fs::File;
+use std::io::{Seek, SeekFrom, Write};
+use std::path::Path;
+
+/// The records of a file, the length of its whole lines, and whether a torn tail follows.
+#[derive(Debug, Clone, Default)]
+pub struct Loaded {
+    pub records: Vec<Record>,
+    /// Bytes of whole lines (where appending starts).
+    pub good_len: u64,
+    /// Bytes after the last newline (a torn line), dropped.
+    pub torn: u64,
+}
+
+/// Read a JSON Lines file; a missing file is empty.
+pub fn read(path: &Path) -> Result<Loaded, ExploreError> {
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Loaded::default()),
+        Err(e) => return Err(ExploreError::io(path, format!("cannot read: {e}"))),
+    };
+    let good = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    let text = std::str::from_utf8(&bytes[..good])
+        .map_err(|e| ExploreError::io(path, format!("not UTF-8: {e}")))?;
+    let mut records = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let r: Record = serde_json::from_str(line).map_err(|e| ExploreError::Json {
+            file: path.display().to_string(),
+            line: i + 1,
+            column: e.column(),
+            msg: e.to_string(),
+        })?;
+        records.push(r);
+    }
+    Ok(Loaded {
+        records,
+        good_len: good as u64,
+        torn: (bytes.len() - good) as u64,
+    })
+}
+
+/// One line of a record (with its newline).
+pub fn line(r: &Record) -> String {
+    let mut s = serde_json::to_string(r).unwrap_or_default();
+    s.push('\n');
+    s
+}
+
+/// Appends records to a file, one whole line per write.
+pub struct Appender {
+    file: File,
+    path: String,
+}
+
+impl Appender {
+    /// Open `path` for appending after its first `good_len` bytes (the rest, a torn line, is
+    /// cut off); the file is created when missing.
+    pub fn open(path: &Path, good_len: u64) -> Result<Appender, ExploreError> {
+        let mut file = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .read(true)
+            .write(true)
+            .open(path)
+            .map_err(|e| ExploreError::io(path, format!("cannot open: {e}")))?;
+        file.set_len(good_len)
+            .and_then(|_| file.seek(SeekFrom::End(0)).map(|_| ()))
+            .map_err(|e| ExploreError::io(path, format!("cannot cut the torn line: {e}")))?;
+        Ok(Appender {
+            file,
+            path: path.display().to_string(),
+        })
+    }
+
+    /// Append one record as one write.
+    pub fn push(&mut self, r: &Record) -> Result<(), ExploreError> {
+        self.file
+            .write_all(line(r).as_bytes())
+            .and_then(|_| self.file.flush())
+            .map_err(|e| ExploreError::Io {
+                file: self.path.clone(),
+                msg: format!("writing failed: {e}"),
+            })
+    }
+}
+
+/// Records in their canonical order: grid index, then key.
+pub fn sort(records: &mut [Record]) {
+    records.sort_by(|a, b| a.index.cmp(&b.index).then_with(|| a.key().cmp(&b.key())));
+}
+
+/// Write `records` sorted to `path` atomically (a temporary file beside it, renamed).
+pub fn write_sorted(path: &Path, records: &[Record]) -> Result<(), ExploreError> {
+    let mut v = records.to_vec();
+    sort(&mut v);
+    let text: String = v.iter().map(line).collect();
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| ExploreError::io(path, e))?;
+    tmp.write_all(text.as_bytes())
+        .map_err(|e| ExploreError::io(path, format!("writing failed: {e}")))?;
+    tmp.persist(path).map_err(|e| ExploreError::io(path, e))?;
+    Ok(())
+}
+
+/// The records of several files, one per point key, sorted. A key in two files must have the
+/// same record (a point is deterministic); a torn last line of a file is left out and counted.
+pub fn merge(paths: &[&Path]) -> Result<(Vec<Record>, u64), ExploreError> {
+    let mut by_key: HashMap<String, (Record, String)> = HashMap::new();
+    let mut torn = 0;
+    for p in paths {
+        if !p.exists() {
+            return Err(ExploreError::io(p, "no such file"));
+        }
+        let l = read(p)?;
+        torn += u64::from(l.torn > 0);
+        for r in l.records {
+            let k = r.key();
+            match by_key.get(&k) {
+                Some((old, from)) if *old != r => {
+                    return Err(ExploreError::io(
+                        p,
+                        format!("point `{k}` differs from the one in {from}"),
+                    ))
+                }
+                Some(_) => {}
+                None => {
+                    by_key.insert(k, (r, p.display().to_string()));
+                }
+            }
+        }
+    }
+    let mut v: Vec<Record> = by_key.into_values().map(|(r, _)| r).collect();
+    sort(&mut v);
+    Ok((v, torn))
+}
