@@ -47,18 +47,15 @@ pub fn run(a: Args) -> Result<()> {
         explore(&a)?
     } else {
         let paths: Vec<&Path> = a.merge.iter().map(PathBuf::as_path).collect();
-        let (records, torn) = store::merge(&paths).map_err(|e| anyhow!("{e}"))?;
+        let (lines, torn) = store::merge(&paths).map_err(|e| anyhow!("{e}"))?;
         if torn > 0 {
             eprintln!("warning: {torn} of the files end in a torn line (an interrupted run); it is left out");
         }
         write_atomic(&a.out, |w| {
-            for r in &records {
-                w.write_all(store::line(r).as_bytes())?;
-            }
-            Ok(())
+            Ok(w.write_all(store::sorted_text(&lines).as_bytes())?)
         })?;
-        outln!("merged {} points from {} files", records.len(), paths.len());
-        records
+        outln!("merged {} points from {} files", lines.len(), paths.len());
+        store::records(&lines)
     };
     let (table, png) = run::beside(&a.out);
     let table = a.table.clone().unwrap_or(table);

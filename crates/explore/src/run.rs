@@ -89,7 +89,12 @@ pub fn run(
         .collect();
     let keys: HashSet<String> = points.iter().map(|p| grid.key(p)).collect();
     let loaded = store::read(&o.out)?;
-    if let Some(r) = loaded.records.iter().find(|r| !keys.contains(&r.key())) {
+    if let Some(r) = loaded
+        .lines
+        .iter()
+        .map(|l| &l.record)
+        .find(|r| !keys.contains(&r.key()))
+    {
         return Err(ExploreError::io(
             &o.out,
             format!(
@@ -98,7 +103,7 @@ pub fn run(
             ),
         ));
     }
-    let done: HashSet<String> = loaded.records.iter().map(Record::key).collect();
+    let done: HashSet<String> = loaded.lines.iter().map(|l| l.record.key()).collect();
     let todo: Vec<&Point> = points
         .iter()
         .filter(|p| !done.contains(&grid.key(p)))
@@ -108,7 +113,6 @@ pub fn run(
     let next = AtomicUsize::new(0);
     let finished = AtomicUsize::new(done.len());
     let failure: Mutex<Option<ExploreError>> = Mutex::new(None);
-    let fresh: Mutex<Vec<Record>> = Mutex::new(Vec::new());
     std::thread::scope(|s| {
         for _ in 0..o.jobs.clamp(1, todo.len().max(1)) {
             s.spawn(|| loop {
@@ -122,7 +126,6 @@ pub fn run(
                     *lock(&failure) = Some(e);
                     break;
                 }
-                lock(&fresh).push(r);
                 tick(finished.fetch_add(1, Ordering::Relaxed) + 1, points.len());
             });
         }
@@ -131,17 +134,16 @@ pub fn run(
         return Err(e);
     }
     drop(appender);
-    let ran = todo.len();
-    let mut records = loaded.records;
-    records.extend(std::mem::take(&mut *lock(&fresh)));
-    store::sort(&mut records);
-    store::write_sorted(&o.out, &records)?;
+    // Read back what was written: the records of a run are those of its lines, as a merge's.
+    let mut lines = store::read(&o.out)?.lines;
+    store::sort(&mut lines);
+    store::write_sorted(&o.out, &lines)?;
     Ok(Summary {
         points: points.len(),
         skipped: done.len(),
-        ran,
+        ran: todo.len(),
         torn: loaded.torn,
-        records,
+        records: store::records(&lines),
     })
 }
 

@@ -3,6 +3,11 @@
 //! torn last line (no newline); reading takes the whole lines, and the appender cuts the torn
 //! tail off before it appends. A complete line that does not parse is an error naming the
 //! file, line and column (the file is not the explorer's, or was edited).
+//!
+//! A line is kept as its text beside the record parsed from it, and files are rewritten and
+//! merged from the texts: serde_json's float parsing is not exact to the last bit (without
+//! its `float_roundtrip` feature), so a record parsed and written again could differ from
+//! its line; tables and plots are made from parsed records, the same for a run and a merge.
 
 use crate::point::Record;
 use crate::ExploreError;
@@ -11,10 +16,17 @@ use std::fs::File;
 use std::io::{Seek, SeekFrom, Write};
 use std::path::Path;
 
-/// The records of a file, the length of its whole lines, and whether a torn tail follows.
+/// A whole line of a file: its text (without the newline) and the record it holds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Line {
+    pub text: String,
+    pub record: Record,
+}
+
+/// The lines of a file, the length of its whole lines, and whether a torn tail follows.
 #[derive(Debug, Clone, Default)]
 pub struct Loaded {
-    pub records: Vec<Record>,
+    pub lines: Vec<Line>,
     /// Bytes of whole lines (where appending starts).
     pub good_len: u64,
     /// Bytes after the last newline (a torn line), dropped.
@@ -31,7 +43,7 @@ pub fn read(path: &Path) -> Result<Loaded, ExploreError> {
     let good = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
     let text = std::str::from_utf8(&bytes[..good])
         .map_err(|e| ExploreError::io(path, format!("not UTF-8: {e}")))?;
-    let mut records = Vec::new();
+    let mut lines = Vec::new();
     for (i, line) in text.lines().enumerate() {
         if line.trim().is_empty() {
             continue;
@@ -42,10 +54,13 @@ pub fn read(path: &Path) -> Result<Loaded, ExploreError> {
             column: e.column(),
             msg: e.to_string(),
         })?;
-        records.push(r);
+        lines.push(Line {
+            text: line.to_string(),
+            record: r,
+        });
     }
     Ok(Loaded {
-        records,
+        lines,
         good_len: good as u64,
         torn: (bytes.len() - good) as u64,
     })
@@ -96,16 +111,29 @@ impl Appender {
     }
 }
 
-/// Records in their canonical order: grid index, then key.
-pub fn sort(records: &mut [Record]) {
-    records.sort_by(|a, b| a.index.cmp(&b.index).then_with(|| a.key().cmp(&b.key())));
+/// Lines in their canonical order: grid index, then key.
+pub fn sort(lines: &mut [Line]) {
+    lines.sort_by(|a, b| {
+        let (a, b) = (&a.record, &b.record);
+        a.index.cmp(&b.index).then_with(|| a.key().cmp(&b.key()))
+    });
 }
 
-/// Write `records` sorted to `path` atomically (a temporary file beside it, renamed).
-pub fn write_sorted(path: &Path, records: &[Record]) -> Result<(), ExploreError> {
-    let mut v = records.to_vec();
+/// The records of `lines`.
+pub fn records(lines: &[Line]) -> Vec<Record> {
+    lines.iter().map(|l| l.record.clone()).collect()
+}
+
+/// The text of a file of `lines`, sorted.
+pub fn sorted_text(lines: &[Line]) -> String {
+    let mut v = lines.to_vec();
     sort(&mut v);
-    let text: String = v.iter().map(line).collect();
+    v.iter().map(|l| format!("{}\n", l.text)).collect()
+}
+
+/// Write `lines` sorted to `path` atomically (a temporary file beside it, renamed).
+pub fn write_sorted(path: &Path, lines: &[Line]) -> Result<(), ExploreError> {
+    let text = sorted_text(lines);
     let dir = path
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
@@ -117,10 +145,10 @@ pub fn write_sorted(path: &Path, records: &[Record]) -> Result<(), ExploreError>
     Ok(())
 }
 
-/// The records of several files, one per point key, sorted. A key in two files must have the
-/// same record (a point is deterministic); a torn last line of a file is left out and counted.
-pub fn merge(paths: &[&Path]) -> Result<(Vec<Record>, u64), ExploreError> {
-    let mut by_key: HashMap<String, (Record, String)> = HashMap::new();
+/// The lines of several files, one per point key, sorted. A key in two files must have the
+/// same line (a point is deterministic); a torn last line of a file is left out and counted.
+pub fn merge(paths: &[&Path]) -> Result<(Vec<Line>, u64), ExploreError> {
+    let mut by_key: HashMap<String, (Line, String)> = HashMap::new();
     let mut torn = 0;
     for p in paths {
         if !p.exists() {
@@ -128,10 +156,10 @@ pub fn merge(paths: &[&Path]) -> Result<(Vec<Record>, u64), ExploreError> {
         }
         let l = read(p)?;
         torn += u64::from(l.torn > 0);
-        for r in l.records {
-            let k = r.key();
+        for r in l.lines {
+            let k = r.record.key();
             match by_key.get(&k) {
-                Some((old, from)) if *old != r => {
+                Some((old, from)) if old.text != r.text => {
                     return Err(ExploreError::io(
                         p,
                         format!("point `{k}` differs from the one in {from}"),
@@ -144,7 +172,7 @@ pub fn merge(paths: &[&Path]) -> Result<(Vec<Record>, u64), ExploreError> {
             }
         }
     }
-    let mut v: Vec<Record> = by_key.into_values().map(|(r, _)| r).collect();
+    let mut v: Vec<Line> = by_key.into_values().map(|(r, _)| r).collect();
     sort(&mut v);
     Ok((v, torn))
 }

@@ -1,0 +1,306 @@
+//! A tiny grid end to end (built-in scenes, small frames, no yosys): a point per line with
+//! the figures of `shadelsi_lab::compare`, an invalid variant reported with its reason,
+//! determinism, resume after a torn and a truncated file, shard merge equality, the area
+//! cache, the frontier, and grid errors that name the file and place.
+
+use shadelsi_explore::area::{seed_cache, Cells};
+use shadelsi_explore::grid::Grid;
+use shadelsi_explore::point::{Record, Status};
+use shadelsi_explore::run::{run, Options, Shard};
+use shadelsi_explore::{frontier, plot, store, ExploreError};
+use shadelsi_lab::compare::{compare, Against};
+use shadelsi_setup::Method;
+use shadelsi_spec::Spec;
+use std::path::{Path, PathBuf};
+
+const GRID: &str = r#"{
+  "specs": [{ "id": "paper" }],
+  "variants": [
+    { "id": "base" },
+    { "id": "queue1", "set": { "timing.span_queue": 1 } },
+    { "id": "queue0", "set": { "timing.span_queue": 0 } },
+    { "id": "d30", "frac": { "d": 30 } }
+  ],
+  "methods": ["gouraud", "kai-cubic"],
+  "scenes": ["triangle", "coarse"],
+  "area": false
+}"#;
+
+fn grid(text: &str) -> Grid {
+    Grid::parse(text, "tiny.json", Path::new(".")).unwrap()
+}
+
+fn opts(out: &Path, jobs: usize, shard: Shard) -> Options {
+    Options {
+        out: out.to_path_buf(),
+        jobs,
+        shard,
+        cache: None,
+        area: true,
+    }
+}
+
+fn full(g: &Grid, dir: &Path, name: &str, jobs: usize) -> (PathBuf, Vec<Record>) {
+    let out = dir.join(name);
+    let s = run(g, &opts(&out, jobs, Shard::ALL), &|_, _| {}).unwrap();
+    (out, s.records)
+}
+
+#[test]
+fn points_carry_the_lab_comparison_and_invalid_variants_their_reason() {
+    let g = grid(GRID);
+    let dir = tempfile::tempdir().unwrap();
+    let (_, recs) = full(&g, dir.path(), "a.jsonl", 2);
+    assert_eq!(recs.len(), 4 * 2 * 2);
+    assert_eq!(
+        recs.iter().map(|r| r.index).collect::<Vec<_>>(),
+        (0..16).collect::<Vec<_>>()
+    );
+    // Point 2 is paper/base, kai-cubic, triangle: the figures are compare's.
+    let r = &recs[2];
+    assert_eq!(
+        (r.spec.id.as_str(), r.method.as_str(), r.scene.as_str()),
+        ("paper/base", "kai-cubic", "triangle")
+    );
+    let scene = shadelsi_scene::resolve("triangle").unwrap();
+    let c = compare(&Spec::builtin(), &scene, Method::KaiCubic, Against::Phong).unwrap();
+    assert_eq!(r.status, Status::Ok);
+    assert_eq!(r.clocks, Some(c.model.counters.clocks));
+    assert_eq!(r.words, Some(c.model.counters.words));
+    assert_eq!(r.pixels, Some(c.model.counters.pixels));
+    assert_eq!(r.error_max, Some(c.diff.max_abs));
+    assert_eq!(r.error_mean, Some(c.diff.mean_abs));
+    assert_eq!(
+        r.spec.hash.as_deref(),
+        Some(shadelsi_explore::variant::spec_hash(&Spec::builtin()).as_str())
+    );
+    assert_eq!(r.area_note.as_deref(), Some(shadelsi_explore::area::OFF));
+    // The one-entry span queue changes the clocks, not the pixels.
+    let q = recs
+        .iter()
+        .find(|x| x.spec.id == "paper/queue1" && x.method == "kai-cubic" && x.scene == "coarse")
+        .unwrap();
+    let b = recs
+        .iter()
+        .find(|x| x.spec.id == "paper/base" && x.method == "kai-cubic" && x.scene == "coarse")
+        .unwrap();
+    assert_eq!(q.pixels, b.pixels);
+    assert!(q.clocks > b.clocks, "{:?} {:?}", q.clocks, b.clocks);
+    // The invalid variant: every point of it, with the validator's reason, nothing measured.
+    let inv: Vec<&Record> = recs
+        .iter()
+        .filter(|x| x.spec.id == "paper/queue0")
+        .collect();
+    assert_eq!(inv.len(), 4);
+    for x in inv {
+        assert_eq!(x.status, Status::Invalid);
+        assert_eq!(
+            x.reason.as_deref(),
+            Some("paper/queue0: field `timing.span_queue`: expected 1 to 64 spans, got 0")
+        );
+        assert_eq!((x.clocks, x.spec.hash.as_ref()), (None, None));
+    }
+    let md = frontier::markdown(&recs);
+    assert!(
+        md.contains("invalid: paper/queue0: field `timing.span_queue`"),
+        "{md}"
+    );
+}
+
+#[test]
+fn runs_are_deterministic_and_resume_after_a_torn_or_truncated_file() {
+    let g = grid(GRID);
+    let dir = tempfile::tempdir().unwrap();
+    let (a, _) = full(&g, dir.path(), "a.jsonl", 1);
+    let (b, _) = full(&g, dir.path(), "b.jsonl", 3);
+    let bytes = std::fs::read(&a).unwrap();
+    assert_eq!(
+        bytes,
+        std::fs::read(&b).unwrap(),
+        "jobs 1 and 3 give the same file"
+    );
+    // Interrupted after 5 whole lines and half of the sixth.
+    let lines: Vec<&[u8]> = bytes.split_inclusive(|&c| c == b'\n').collect();
+    let mut cut: Vec<u8> = lines[..5].concat();
+    cut.extend_from_slice(&lines[5][..lines[5].len() / 2]);
+    let c = dir.path().join("c.jsonl");
+    std::fs::write(&c, &cut).unwrap();
+    let s = run(&g, &opts(&c, 2, Shard::ALL), &|_, _| {}).unwrap();
+    assert_eq!(
+        (s.skipped, s.ran, s.torn),
+        (5, 11, (lines[5].len() / 2) as u64)
+    );
+    assert_eq!(
+        std::fs::read(&c).unwrap(),
+        bytes,
+        "the resumed file equals the full run"
+    );
+    // A finished file: nothing to run.
+    let s = run(&g, &opts(&c, 2, Shard::ALL), &|_, _| {}).unwrap();
+    assert_eq!((s.skipped, s.ran, s.torn), (16, 0, 0));
+    // A complete line that is not a record is an error naming the file and line.
+    std::fs::write(&c, [lines[0], b"{\"index\": 1}\n"].concat()).unwrap();
+    let e = run(&g, &opts(&c, 2, Shard::ALL), &|_, _| {}).unwrap_err();
+    assert!(matches!(&e, ExploreError::Json { line: 2, .. }), "{e}");
+}
+
+#[test]
+fn shards_merge_to_the_single_run() {
+    let g = grid(GRID);
+    let dir = tempfile::tempdir().unwrap();
+    let (one, recs) = full(&g, dir.path(), "one.jsonl", 2);
+    let mut parts = Vec::new();
+    let mut counts = Vec::new();
+    for k in 1..=3 {
+        let p = dir.path().join(format!("part-{k}.jsonl"));
+        let s = run(&g, &opts(&p, 1, Shard { k, n: 3 }), &|_, _| {}).unwrap();
+        assert!(s.records.iter().all(|r| r.index % 3 == k - 1));
+        counts.push(s.points);
+        parts.push(p);
+    }
+    assert_eq!(counts, vec![6, 5, 5]);
+    let paths: Vec<&Path> = parts.iter().map(PathBuf::as_path).collect();
+    let (merged, torn) = store::merge(&paths).unwrap();
+    assert_eq!(torn, 0);
+    let m = dir.path().join("merged.jsonl");
+    store::write_sorted(&m, &merged).unwrap();
+    assert_eq!(std::fs::read(&m).unwrap(), std::fs::read(&one).unwrap());
+    let merged = store::records(&merged);
+    assert_eq!(merged, recs);
+    assert_eq!(frontier::markdown(&merged), frontier::markdown(&recs));
+    assert_eq!(plot::png(&merged).unwrap(), plot::png(&recs).unwrap());
+    // A shard's file resumed into the whole grid, out of order before the final sort.
+    let s = run(&g, &opts(&parts[1], 2, Shard::ALL), &|_, _| {}).unwrap();
+    assert_eq!((s.skipped, s.ran), (5, 11));
+    assert_eq!(
+        std::fs::read(&parts[1]).unwrap(),
+        std::fs::read(&one).unwrap()
+    );
+    // A file of another grid is refused, not mixed in.
+    let other = grid(&GRID.replace("\"d30\"", "\"d31\""));
+    let e = run(&other, &opts(&one, 1, Shard::ALL), &|_, _| {}).unwrap_err();
+    assert!(e.to_string().contains("not a point of this grid"), "{e}");
+}
+
+#[test]
+fn the_area_comes_from_the_cache_of_the_spec_hash() {
+    let g = grid(
+        &GRID
+            .replace("\"area\": false", "\"area\": true")
+            .replace(
+                r#"{ "id": "queue1", "set": { "timing.span_queue": 1 } },"#,
+                "",
+            )
+            .replace(
+                r#"{ "id": "d30", "frac": { "d": 30 } }"#,
+                r#"{ "id": "again" }"#,
+            )
+            .replace(
+                r#"{ "id": "queue0", "set": { "timing.span_queue": 0 } },"#,
+                "",
+            ),
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let cache = dir.path().join("cache");
+    let hash = g.specs[0].hash.clone().unwrap();
+    assert_eq!(
+        g.specs[1].hash.as_ref(),
+        Some(&hash),
+        "same spec, same hash"
+    );
+    seed_cache(
+        &cache,
+        &hash,
+        "shadelsi-1",
+        Cells {
+            cells: 1234,
+            flip_flops: 56,
+        },
+    )
+    .unwrap();
+    let out = dir.path().join("a.jsonl");
+    let o = Options {
+        cache: Some(cache),
+        ..opts(&out, 2, Shard::ALL)
+    };
+    let s = run(&g, &o, &|_, _| {}).unwrap();
+    assert_eq!(s.records.len(), 8);
+    for r in &s.records {
+        assert_eq!(
+            (r.cells, r.flip_flops, r.area_note.as_ref()),
+            (Some(1234), Some(56), None),
+            "{r:?}"
+        );
+    }
+}
+
+#[test]
+fn the_frontier_keeps_the_undominated_points_of_each_scene() {
+    let g = grid(GRID);
+    let dir = tempfile::tempdir().unwrap();
+    let (_, recs) = full(&g, dir.path(), "a.jsonl", 2);
+    let mut v: Vec<Record> = recs
+        .iter()
+        .filter(|r| r.is_ok() && r.scene == "coarse")
+        .take(4)
+        .cloned()
+        .collect();
+    let set =
+        |r: &mut Record, p: f64, e: f64| (r.pixels_per_clock, r.error_mean) = (Some(p), Some(e));
+    set(&mut v[0], 0.9, 2.0); // fast, coarse
+    set(&mut v[1], 0.5, 0.5); // slow, fine
+    set(&mut v[2], 0.5, 2.0); // dominated by both
+    set(&mut v[3], 0.9, 2.0); // a tie with the first: both stay
+    let mut other = v[2].clone();
+    other.scene = "elsewhere".into(); // alone in its scene
+    v.push(other);
+    assert_eq!(frontier::frontier(&v), vec![true, true, false, true, true]);
+    v[1].status = Status::Failed;
+    assert_eq!(
+        frontier::frontier(&v),
+        vec![true, false, false, true, true],
+        "a failed point is off, the slow one is still dominated"
+    );
+    v[0].status = Status::Failed;
+    v[3].status = Status::Invalid;
+    assert_eq!(
+        frontier::frontier(&v),
+        vec![false, false, true, false, true]
+    );
+}
+
+#[test]
+fn grid_errors_name_the_file_and_place() {
+    let e = |t: &str| {
+        Grid::parse(t, "g.json", Path::new("."))
+            .unwrap_err()
+            .to_string()
+    };
+    assert_eq!(
+        e(&GRID.replace("\"kai-cubic\"", "\"kai-cubix\"")),
+        format!(
+            "g.json: field `methods[1]`: unknown method `kai-cubix`, expected one of {}",
+            Method::names()
+        )
+    );
+    assert!(
+        e("{\n  \"specs\": 3\n}").starts_with("g.json:2:12: invalid type"),
+        "{}",
+        e("{\n  \"specs\": 3\n}")
+    );
+    assert!(e(&GRID.replace("\"variants\"", "\"variant\"")).contains("unknown field `variant`"));
+    assert_eq!(
+        e(&GRID.replace("\"d30\"", "\"base\"")),
+        "g.json: field `variants[3].id`: `base` is used twice"
+    );
+    assert_eq!(
+        e(&GRID.replace("\"frac\": { \"d\"", "\"frac\": { \"q\"")),
+        "g.json: field `variants[3].frac.q`: expected a register group: d, s or depth"
+    );
+    assert!(e(&GRID.replace("\"coarse\"", "\"nowhere.json\""))
+        .starts_with("g.json: field `scenes[1]`: "));
+    assert_eq!(
+        e(&GRID.replace("\"gouraud\", \"kai-cubic\"", "")),
+        "g.json: field `methods`: expected at least one entry"
+    );
+}
