@@ -129,6 +129,7 @@ pub const SECTIONS: &[Section] = &[
     lib("throughput-stress", RESULTS, |c| {
         c.stress().map(|v| ledger::stress_markdown(&v))
     }),
+    lib("explore-corpus", RESULTS, explore_section),
     Section {
         name: "commit",
         doc: PAPER,
@@ -215,6 +216,47 @@ fn machband_section(c: &mut Ctx) -> Result<String, String> {
         .map(scenes::machband_markdown)
         .collect::<Vec<_>>()
         .join("\n"))
+}
+
+/// The explorer's corpus grid, its committed result and its plot (relative to the root).
+pub const EXPLORE_GRID: &str = "docs/explore/corpus-grid.json";
+pub const EXPLORE_JSONL: &str = "docs/explore/corpus.jsonl";
+pub const IMG_EXPLORE: &str = "docs/img/explore-corpus.png";
+
+/// The frontier table and the Pareto plot of the committed corpus exploration. The grid is
+/// not rerun (minutes of model runs and yosys): the result must hold exactly the grid's
+/// points (same spec hashes), else this fails with the command that reruns it; a check also
+/// compares the plot with the committed file.
+fn explore_section(c: &mut Ctx) -> Result<String, String> {
+    use shadelsi_explore::{frontier, grid::Grid, plot, store};
+    let grid = Grid::load(&c.root.join(EXPLORE_GRID)).map_err(|e| e.to_string())?;
+    let mut lines = store::read(&c.root.join(EXPLORE_JSONL))
+        .map_err(|e| e.to_string())?
+        .lines;
+    store::sort(&mut lines);
+    let have: Vec<String> = lines.iter().map(|l| l.record.key()).collect();
+    let want: Vec<String> = grid.points().iter().map(|p| grid.key(p)).collect();
+    if have != want {
+        let missing = want.iter().filter(|k| !have.contains(k)).count();
+        return Err(format!(
+            "{EXPLORE_JSONL} does not hold the points of {EXPLORE_GRID} ({missing} of {} missing or changed); rerun `shadelsi explore {EXPLORE_GRID} --out {EXPLORE_JSONL}` (after removing the file)",
+            want.len()
+        ));
+    }
+    let recs = store::records(&lines);
+    let png = plot::png(&recs).map_err(|e| e.to_string())?;
+    if c.check && std::fs::read(c.root.join(IMG_EXPLORE)).ok().as_deref() != Some(&png[..]) {
+        return Ok(format!(
+            "{IMG_EXPLORE} differs from the plot of {EXPLORE_JSONL}\n"
+        ));
+    }
+    c.files.push((IMG_EXPLORE.into(), png));
+    Ok(format!(
+        "{}\n![Pareto front: pixels per clock against mean error]({})\n\n{}",
+        frontier::markdown(&recs),
+        IMG_EXPLORE.trim_start_matches("docs/"),
+        plot::legend(&recs)
+    ))
 }
 
 fn curve_section(c: &mut Ctx) -> Result<String, String> {

@@ -3,8 +3,9 @@
 //! 0.1, digits at 0, .5 and 1), y is log2 of the mean error against exact Phong in LSB (a
 //! grid line and its digits per power of two, the bold line at 0 = 1 LSB); a point is a
 //! marker coloured by method ([`COLOURS`], in the order the methods first appear), shaped by
-//! base spec (circle, square, diamond, then again), sized by its yosys cells (radius 3 to 10
-//! px by the square root of cells over the largest; hollow when its area is unknown); the
+//! base spec (circle, square, diamond, then again), sized by its yosys cells (radius 3 px for
+//! the smallest area of the plot to 10 px for the largest, linear in cells between; hollow
+//! when its area is unknown); the
 //! frontier is the black line. Invalid and failed points are not drawn.
 
 use crate::frontier::{frontier, scenes};
@@ -102,8 +103,19 @@ pub fn legend(records: &[Record]) -> String {
         .enumerate()
         .map(|(i, b)| format!("{b} {}", SHAPES[i % SHAPES.len()]))
         .collect();
+    let cells: Vec<u64> = records
+        .iter()
+        .filter(|r| r.is_ok())
+        .filter_map(|r| r.cells)
+        .collect();
+    let size = match (cells.iter().min(), cells.iter().max()) {
+        (Some(lo), Some(hi)) => {
+            format!("yosys cells, radius 3 px at {lo} to 10 px at {hi} (hollow: not measured)")
+        }
+        _ => "no area measured (hollow)".into(),
+    };
     format!(
-        "Panels: {} (left to right, top to bottom). x: pixels per clock, 0 to 1; y: log2 of the mean error against exact Phong (LSB; bold line: 1 LSB). Colours: {}. Shapes: {}. Marker size: yosys cells (hollow: not measured). Black line: the frontier.\n",
+        "Panels: {} (left to right, top to bottom). x: pixels per clock, 0 to 1; y: log2 of the mean error against exact Phong (LSB; bold line: 1 LSB). Colours: {}. Shapes: {}. Marker size: {size}. Black line: the frontier.\n",
         scenes(records).join(", "),
         m.join(", "),
         b.join(", ")
@@ -140,7 +152,8 @@ pub fn png(records: &[Record]) -> Result<Vec<u8>, ExploreError> {
         .filter_map(|r| r.pixels_per_clock)
         .fold(1.0f64, f64::max)
         .ceil();
-    let max_cells = ok.iter().filter_map(|r| r.cells).max().unwrap_or(0);
+    let cells = ok.iter().filter_map(|r| r.cells);
+    let (min_cells, max_cells) = (cells.clone().min().unwrap_or(0), cells.max().unwrap_or(0));
     let methods = order(records, |r| &r.method);
     let bases = order(records, |r| &r.spec.base);
     {
@@ -171,7 +184,8 @@ pub fn png(records: &[Record]) -> Result<Vec<u8>, ExploreError> {
                 let mi = methods.iter().position(|m| *m == rec.method).unwrap_or(0);
                 let bi = bases.iter().position(|m| *m == rec.spec.base).unwrap_or(0);
                 let size = rec.cells.map(|c| {
-                    3 + (7.0 * (c as f64 / max_cells.max(1) as f64).sqrt()).round() as i32
+                    let span = (max_cells - min_cells).max(1) as f64;
+                    3 + (7.0 * (c - min_cells) as f64 / span).round() as i32
                 });
                 marker(
                     &root,
