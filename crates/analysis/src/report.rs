@@ -239,7 +239,7 @@ fn explore_section(c: &mut Ctx) -> Result<String, String> {
     if have != want {
         let missing = want.iter().filter(|k| !have.contains(k)).count();
         return Err(format!(
-            "{EXPLORE_JSONL} does not hold the points of {EXPLORE_GRID} ({missing} of {} missing or changed); rerun `shadelsi explore {EXPLORE_GRID} --out {EXPLORE_JSONL}` (after removing the file)",
+            "{EXPLORE_JSONL} does not hold the points of {EXPLORE_GRID} ({missing} of {} missing or changed); rerun `shadelsi explore {EXPLORE_GRID} --out {EXPLORE_JSONL}`, which runs the missing points (remove the file first when it refuses it: a spec changed)",
             want.len()
         ));
     }

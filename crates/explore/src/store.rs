@@ -111,6 +111,25 @@ impl Appender {
     }
 }
 
+impl Line {
+    /// The line with its record's `index` set to `index` (a grid that grew renumbers its
+    /// points). The text is patched, not re-serialized, so the other fields keep their text.
+    pub fn reindexed(&self, index: usize) -> Line {
+        let old = format!("{{\"index\":{},", self.record.index);
+        let text = match self.text.strip_prefix(&old) {
+            Some(rest) => format!("{{\"index\":{index},{rest}"),
+            None => {
+                let mut r = self.record.clone();
+                r.index = index;
+                line(&r).trim_end().to_string()
+            }
+        };
+        let mut record = self.record.clone();
+        record.index = index;
+        Line { text, record }
+    }
+}
+
 /// Lines in their canonical order: grid index, then key.
 pub fn sort(lines: &mut [Line]) {
     lines.sort_by(|a, b| {

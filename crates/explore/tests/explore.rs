@@ -176,6 +176,18 @@ fn shards_merge_to_the_single_run() {
         std::fs::read(&parts[1]).unwrap(),
         std::fs::read(&one).unwrap()
     );
+    // A grid with one more method (first, so every index moves) resumes from this file and
+    // ends as a fresh run of it.
+    let grown = grid(&GRID.replace("[\"gouraud\",", "[\"kai-quad\", \"gouraud\","));
+    let (fresh, _) = full(&grown, dir.path(), "fresh.jsonl", 2);
+    let resumed = dir.path().join("resumed.jsonl");
+    std::fs::copy(&one, &resumed).unwrap();
+    let s = run(&grown, &opts(&resumed, 2, Shard::ALL), &|_, _| {}).unwrap();
+    assert_eq!((s.skipped, s.ran), (16, 8));
+    assert_eq!(
+        std::fs::read(&resumed).unwrap(),
+        std::fs::read(&fresh).unwrap()
+    );
     // A file of another grid is refused, not mixed in.
     let other = grid(&GRID.replace("\"d30\"", "\"d31\""));
     let e = run(&other, &opts(&one, 1, Shard::ALL), &|_, _| {}).unwrap_err();
