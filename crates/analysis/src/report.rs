@@ -244,6 +244,7 @@ fn explore_section(c: &mut Ctx) -> Result<String, String> {
         ));
     }
     let recs = store::records(&lines);
+    explore_spot_check(&grid, &recs)?;
     let png = plot::png(&recs).map_err(|e| e.to_string())?;
     if c.check && std::fs::read(c.root.join(IMG_EXPLORE)).ok().as_deref() != Some(&png[..]) {
         return Ok(format!(
@@ -257,6 +258,42 @@ fn explore_section(c: &mut Ctx) -> Result<String, String> {
         IMG_EXPLORE.trim_start_matches("docs/"),
         plot::legend(&recs)
     ))
+}
+
+/// Points of the committed exploration measured again (without the area): a code change
+/// that moves the figures fails here although the spec hashes stay. The first point of each
+/// method on the first scene with the first spec, a fraction of a second each.
+fn explore_spot_check(
+    grid: &shadelsi_explore::grid::Grid,
+    recs: &[shadelsi_explore::point::Record],
+) -> Result<(), String> {
+    use shadelsi_explore::{area::Area, point, store};
+    let no_area = |r: &point::Record| point::Record {
+        cells: None,
+        flip_flops: None,
+        area_note: None,
+        ..r.clone()
+    };
+    let points = grid.points();
+    for m in 0..grid.methods.len() {
+        let Some(p) = points
+            .iter()
+            .find(|p| p.spec == 0 && p.scene == 0 && p.method == m)
+        else {
+            continue;
+        };
+        let fresh = point::measure(grid, p, &Area::new(false, None));
+        // Through the same text and parse as the committed line.
+        let fresh: point::Record =
+            serde_json::from_str(&store::line(&fresh)).map_err(|e| e.to_string())?;
+        if no_area(&fresh) != no_area(&recs[p.index]) {
+            return Err(format!(
+                "{EXPLORE_JSONL}: point {} ({}, {}, {}) measures differently now; rerun the grid (remove the file, then `shadelsi explore {EXPLORE_GRID} --out {EXPLORE_JSONL}`)",
+                p.index, fresh.spec.id, fresh.method, fresh.scene
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn curve_section(c: &mut Ctx) -> Result<String, String> {
