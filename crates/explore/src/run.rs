@@ -1,14 +1,16 @@
 //! A run: the points of one shard of a grid, measured on `jobs` threads, each appended to the
 //! JSON Lines file as it finishes. Points whose key the file already has are skipped (resume);
 //! when every point of the shard is in the file, it is rewritten in canonical order, so a
-//! finished run's file does not depend on the threads' timing.
+//! finished run's file does not depend on the threads' timing. A grid that grew (a method or
+//! a spec added) resumes from the file of the smaller one: its points keep their lines, with
+//! their index in the new grid.
 
 use crate::area::Area;
 use crate::grid::{Grid, Point};
 use crate::point::{measure, Record};
 use crate::store::{self, Appender};
 use crate::ExploreError;
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -134,8 +136,17 @@ pub fn run(
         return Err(e);
     }
     drop(appender);
-    // Read back what was written: the records of a run are those of its lines, as a merge's.
-    let mut lines = store::read(&o.out)?.lines;
+    // Read back what was written: the records of a run are those of its lines, as a merge's;
+    // points resumed from a smaller grid take their index in this one.
+    let index: HashMap<String, usize> = points.iter().map(|p| (grid.key(p), p.index)).collect();
+    let mut lines: Vec<store::Line> = store::read(&o.out)?
+        .lines
+        .iter()
+        .map(|l| match index.get(&l.record.key()) {
+            Some(&i) if i != l.record.index => l.reindexed(i),
+            _ => l.clone(),
+        })
+        .collect();
     store::sort(&mut lines);
     store::write_sorted(&o.out, &lines)?;
     Ok(Summary {

@@ -46,6 +46,18 @@ fn full(g: &Grid, dir: &Path, name: &str, jobs: usize) -> (PathBuf, Vec<Record>)
     (out, s.records)
 }
 
+/// The files are equal; else the first differing line of each.
+fn same_lines(a: &Path, b: &Path) {
+    let (ta, tb) = (
+        std::fs::read_to_string(a).unwrap(),
+        std::fs::read_to_string(b).unwrap(),
+    );
+    if let Some((x, y)) = ta.lines().zip(tb.lines()).find(|(x, y)| x != y) {
+        panic!("{} and {} differ:\n{x}\n{y}", a.display(), b.display());
+    }
+    assert_eq!(ta, tb);
+}
+
 #[test]
 fn points_carry_the_lab_comparison_and_invalid_variants_their_reason() {
     let g = grid(GRID);
@@ -184,10 +196,7 @@ fn shards_merge_to_the_single_run() {
     std::fs::copy(&one, &resumed).unwrap();
     let s = run(&grown, &opts(&resumed, 2, Shard::ALL), &|_, _| {}).unwrap();
     assert_eq!((s.skipped, s.ran), (16, 8));
-    assert_eq!(
-        std::fs::read(&resumed).unwrap(),
-        std::fs::read(&fresh).unwrap()
-    );
+    same_lines(&resumed, &fresh);
     // A file of another grid is refused, not mixed in.
     let other = grid(&GRID.replace("\"d30\"", "\"d31\""));
     let e = run(&other, &opts(&one, 1, Shard::ALL), &|_, _| {}).unwrap_err();
