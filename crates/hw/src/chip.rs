@@ -176,8 +176,8 @@ impl Chip {
     /// clock stepped.
     pub fn snapshot(&self) -> Vec<u64> {
         let mut v = [0u64; signals::NSIG];
-        signals::capture_state(self, &mut v);
-        signals::capture_comb(self, &mut v);
+        signals::capture_state(self, &mut v, signals::ALL);
+        signals::capture_comb(self, &mut v, signals::ALL);
         v.to_vec()
     }
 

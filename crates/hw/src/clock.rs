@@ -40,9 +40,10 @@ impl Chip {
         }
         let clock = self.st.counters.clocks;
         let mut snap = [0u64; signals::NSIG];
-        signals::capture_state(self, &mut snap);
+        let want = probe.wanted();
+        signals::capture_state(self, &mut snap, want);
         let accepted = self.step_inner(bus);
-        signals::capture_comb(self, &mut snap);
+        signals::capture_comb(self, &mut snap, want);
         probe.clock(clock, &snap);
         accepted
     }

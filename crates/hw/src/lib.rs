@@ -73,6 +73,12 @@ pub mod err {
 pub trait Probe {
     /// False for a probe that ignores snapshots; the model then builds none.
     const ENABLED: bool = true;
+    /// The signals this probe reads, bit `i` for signal `i` ([`SignalId`]); the model may
+    /// leave the others 0 in the snapshot. Default: all.
+    #[inline(always)]
+    fn wanted(&self) -> u64 {
+        u64::MAX
+    }
     fn clock(&mut self, clock: u64, values: &[u64]);
 }
 

@@ -97,6 +97,10 @@ impl<W: Write> CsvSink<W> {
 }
 
 impl<W: Write> Probe for CsvSink<W> {
+    #[inline(always)]
+    fn wanted(&self) -> u64 {
+        self.pipe.wanted()
+    }
     #[inline]
     fn clock(&mut self, clock: u64, values: &[u64]) {
         self.pipe.clock(clock, values);

@@ -154,6 +154,8 @@ pub struct FstSink<W: Write + Seek + Send + 'static> {
     error: Option<io::Error>,
     batch: Batch,
     sel: Vec<usize>,
+    /// The selected signals as a probe's wanted set.
+    wanted: u64,
     cap: usize,
     clocks: ClockRange,
     last: Option<u64>,
@@ -285,6 +287,7 @@ impl<W: Write + Seek + Send + 'static> FstSink<W> {
             error: None,
             batch: Batch::default(),
             cap: (BATCH_BYTES / (8 * (n + 1))).clamp(64, 1 << 16),
+            wanted: crate::window::wanted(&sel),
             sel,
             clocks: window.clocks,
             last: None,
@@ -416,6 +419,10 @@ impl<W: Write + Seek + Send + 'static> FstSink<W> {
 }
 
 impl<W: Write + Seek + Send + 'static> Probe for FstSink<W> {
+    #[inline(always)]
+    fn wanted(&self) -> u64 {
+        self.wanted
+    }
     #[inline]
     fn clock(&mut self, clock: u64, values: &[u64]) {
         if !self.clocks.contains(clock) || self.last.is_some_and(|l| clock <= l) {

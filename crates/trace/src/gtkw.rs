@@ -186,6 +186,11 @@ impl<P: Probe> FirstSpan<P> {
 }
 
 impl<P: Probe> Probe for FirstSpan<P> {
+    /// The inner probe's signals and the two it watches.
+    #[inline]
+    fn wanted(&self) -> u64 {
+        self.inner.wanted() | crate::window::wanted(&[self.active, self.count])
+    }
     #[inline]
     fn clock(&mut self, clock: u64, values: &[u64]) {
         if self.span.is_none() && clock >= self.from {

@@ -126,6 +126,10 @@ impl<W: Write> JsonlSink<W> {
 }
 
 impl<W: Write> Probe for JsonlSink<W> {
+    #[inline(always)]
+    fn wanted(&self) -> u64 {
+        self.pipe.wanted()
+    }
     #[inline]
     fn clock(&mut self, clock: u64, values: &[u64]) {
         self.pipe.clock(clock, values);

@@ -293,6 +293,14 @@ impl<W: io::Write> Sink<W> {
 
 impl<W: io::Write> shadelsi_hw::Probe for Sink<W> {
     #[inline]
+    fn wanted(&self) -> u64 {
+        match self {
+            Sink::Csv(s) => s.wanted(),
+            Sink::Jsonl(s) => s.wanted(),
+            Sink::Vcd(s) => s.wanted(),
+        }
+    }
+    #[inline]
     fn clock(&mut self, clock: u64, values: &[u64]) {
         match self {
             Sink::Csv(s) => s.clock(clock, values),

@@ -208,6 +208,8 @@ pub(crate) struct Pipe<W: Write, F: Records> {
     sel: Vec<usize>,
     /// True when `sel` is `0..sel.len()`.
     identity: bool,
+    /// The selected signals as a probe's wanted set.
+    wanted: u64,
     /// Clocks in a full batch.
     cap: usize,
     /// The window's clocks: others are not recorded.
@@ -232,6 +234,7 @@ impl<W: Write, F: Records> Pipe<W, F> {
             shipped: false,
             prev: Vec::new(),
             identity: sel.iter().enumerate().all(|(k, &i)| k == i),
+            wanted: crate::window::wanted(&sel),
             sel,
             cap,
             clocks,
@@ -250,6 +253,12 @@ impl<W: Write, F: Records> Pipe<W, F> {
     #[inline]
     pub(crate) fn failed(&self) -> bool {
         self.error.is_some()
+    }
+
+    /// The sinks' [`shadelsi_hw::Probe::wanted`]: the selected signals.
+    #[inline(always)]
+    pub(crate) fn wanted(&self) -> u64 {
+        self.wanted
     }
 
     /// The sinks' probe: add the snapshot `values` of `clock` if the window holds it and no

@@ -503,6 +503,10 @@ impl<W: Write> VcdSink<W> {
 }
 
 impl<W: Write> Probe for VcdSink<W> {
+    #[inline(always)]
+    fn wanted(&self) -> u64 {
+        self.pipe.wanted()
+    }
     #[inline]
     fn clock(&mut self, clock: u64, values: &[u64]) {
         self.pipe.clock(clock, values);

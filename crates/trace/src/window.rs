@@ -192,6 +192,13 @@ impl Window {
     }
 }
 
+/// The [`shadelsi_hw::Probe::wanted`] set of the selected signals `sel` (all signals when one
+/// is past the set's 64 bits).
+pub(crate) fn wanted(sel: &[usize]) -> u64 {
+    sel.iter()
+        .fold(0, |m, &i| if i < 64 { m | 1 << i } else { u64::MAX })
+}
+
 /// CSV and JSON Lines need distinct column names, none of them `clock`.
 pub(crate) fn check_columns(signals: &[Signal], sel: &[usize]) -> Result<(), TraceError> {
     let mut seen = std::collections::HashSet::new();
