@@ -198,13 +198,28 @@ pub fn bench_markdown(
         ms / 1e6,
         met(ms >= 1e8)
     );
-    for (k, what) in [("csv_slowdown", "CSV trace"), ("vcd_slowdown", "VCD")] {
-        let r = f(full, k);
+    let selected = format!(
+        "`{}` only",
+        full["vcd_selected_signals"].as_str().unwrap_or("?")
+    );
+    for (k, what, signals) in [
+        ("csv", "CSV trace", "all signals"),
+        ("vcd", "VCD", "all signals"),
+        ("fst", "FST", "all signals"),
+        ("vcd_selected", "VCD", selected.as_str()),
+    ] {
+        let r = f(full, &format!("{k}_slowdown"));
+        let cps = f(
+            full,
+            &format!("{k}_clocks_per_s").replace("csv_", "csv_trace_"),
+        );
         s += &format!(
-            "| {what} to a file, all signals, first {} clocks | {:.1}x the untraced rate | <= 10x: {} |\n",
+            "| {what} to a file, {signals}, first {} clocks | {:.1}x the untraced rate ({:.2} M clocks/s) | <= 10x: {}; >= 10 M clocks/s: {} |\n",
             f(full, "trace_window_clocks"),
             r,
-            met(r <= 10.0)
+            cps / 1e6,
+            met(r <= 10.0),
+            met(cps >= 1e7)
         );
     }
     s += &format!(

@@ -88,6 +88,13 @@ fn print_report(spec_name: &str, r: &BenchReport) {
         r.trace_window_clocks, r.model_window_clocks_per_s / 1e6, r.csv_trace_clocks_per_s / 1e6, r.csv_slowdown,
         r.vcd_clocks_per_s / 1e6, r.vcd_slowdown, r.fst_clocks_per_s / 1e6, r.fst_slowdown);
     outln!(
+        "  the same clocks, VCD of `{}` only: {:.2} M clocks/s ({:.1}x slower), {:.1} MB",
+        r.vcd_selected_signals,
+        r.vcd_selected_clocks_per_s / 1e6,
+        r.vcd_selected_slowdown,
+        r.vcd_selected_bytes as f64 / 1e6
+    );
+    outln!(
         "  trace files of those clocks: CSV {:.1} MB, VCD {:.1} MB, FST {:.1} MB",
         r.csv_bytes as f64 / 1e6,
         r.vcd_bytes as f64 / 1e6,

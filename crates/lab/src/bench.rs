@@ -1,6 +1,6 @@
 //! The simulator's speed and the chip's figure of merit, as `shadelsi bench` reports them:
 //! model clocks per second (untraced, and traced to CSV, VCD and FST over a window of the
-//! first clocks), setup triangles per second, reference pixels per second, and pixels per
+//! first clocks, and to VCD of a few signals), setup triangles per second, reference pixels per second, and pixels per
 //! clock per built-in scene and method. Every rate is the median of `runs` timed runs.
 //!
 //! The field names are the `bench --json` keys, which `shadelsi-analysis` and the CLI's tests
@@ -28,6 +28,9 @@ pub fn stress_scene(triangles: usize) -> shadelsi_scene::ScreenScene {
 pub const TRACE_WINDOW_CLOCKS: u64 = 2_000_000;
 /// At most this many runs per traced figure (each writes a whole trace file).
 pub const TRACED_RUNS: usize = 3;
+/// The signals of the bench's reduced trace (`--signals` as `shadelsi vcd` takes them): the
+/// output stage and the writer, whose blocks alone the model then captures.
+pub const TRACE_SELECTED_SIGNALS: &str = "out,wr";
 
 /// What to measure.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -122,12 +125,17 @@ pub struct BenchReport {
     pub csv_trace_clocks_per_s: f64,
     pub vcd_clocks_per_s: f64,
     pub fst_clocks_per_s: f64,
+    /// VCD of [`TRACE_SELECTED_SIGNALS`] only, over the same window.
+    pub vcd_selected_signals: &'static str,
+    pub vcd_selected_clocks_per_s: f64,
     pub csv_slowdown: f64,
     pub vcd_slowdown: f64,
     pub fst_slowdown: f64,
+    pub vcd_selected_slowdown: f64,
     pub csv_bytes: u64,
     pub vcd_bytes: u64,
     pub fst_bytes: u64,
+    pub vcd_selected_bytes: u64,
     pub setup_seconds: f64,
     pub setup_triangles_per_s: f64,
     pub setup_spans_per_s: f64,
@@ -210,10 +218,14 @@ pub fn run(spec: &Spec, opts: &BenchOptions) -> Result<Bench, BenchError> {
         .collect();
     let window_cps = median(win);
     let dir = tempfile::tempdir().map_err(io_err("the trace directory"))?;
-    let traced = |format| traced_figures(spec, &stress, &s, dir.path(), format, window, runs);
-    let (csv_cps, csv_bytes) = traced(Some(Format::Csv))?;
-    let (vcd_cps, vcd_bytes) = traced(Some(Format::Vcd))?;
-    let (fst_cps, fst_bytes) = traced(None)?;
+    let all = Window::all();
+    let selected = Window::all().with_signals(TRACE_SELECTED_SIGNALS.split(','));
+    let traced =
+        |format, w: &Window| traced_figures(spec, &stress, &s, dir.path(), format, w, window, runs);
+    let (csv_cps, csv_bytes) = traced(Some(Format::Csv), &all)?;
+    let (vcd_cps, vcd_bytes) = traced(Some(Format::Vcd), &all)?;
+    let (fst_cps, fst_bytes) = traced(None, &all)?;
+    let (sel_cps, sel_bytes) = traced(Some(Format::Vcd), &selected)?;
     let scenes = if opts.scenes {
         scene_figures(spec)?
     } else {
@@ -229,12 +241,16 @@ pub fn run(spec: &Spec, opts: &BenchOptions) -> Result<Bench, BenchError> {
         csv_trace_clocks_per_s: csv_cps,
         vcd_clocks_per_s: vcd_cps,
         fst_clocks_per_s: fst_cps,
+        vcd_selected_signals: TRACE_SELECTED_SIGNALS,
+        vcd_selected_clocks_per_s: sel_cps,
         csv_slowdown: window_cps / csv_cps,
         vcd_slowdown: window_cps / vcd_cps,
         fst_slowdown: window_cps / fst_cps,
+        vcd_selected_slowdown: window_cps / sel_cps,
         csv_bytes,
         vcd_bytes,
         fst_bytes,
+        vcd_selected_bytes: sel_bytes,
         setup_seconds,
         setup_triangles_per_s: triangles / setup_seconds,
         setup_spans_per_s: s.stats.spans as f64 / setup_seconds,
@@ -308,14 +324,17 @@ fn model_figures(
     })
 }
 
-/// One traced figure over the first `window` clocks: median clocks a second and the file's
-/// size. `format` `None` is FST (its own sink, not one of [`Sink`]'s text formats).
+/// One traced figure over the first `window` clocks, of the signals `signals` selects:
+/// median clocks a second and the file's size. `format` `None` is FST (its own sink, not one
+/// of [`Sink`]'s text formats).
+#[allow(clippy::too_many_arguments)]
 fn traced_figures(
     spec: &Spec,
     stress: &ScreenScene,
     s: &Setup,
     dir: &Path,
     format: Option<Format>,
+    signals: &Window,
     window: u64,
     runs: usize,
 ) -> Result<(f64, u64), BenchError> {
@@ -335,14 +354,14 @@ fn traced_figures(
         let chip = Chip::new(spec, stress.width, stress.height);
         let r = match format {
             Some(format) => {
-                let mut sink = Sink::for_chip(format, f, &chip, &Window::all())?;
+                let mut sink = Sink::for_chip(format, f, &chip, signals)?;
                 drop(chip);
                 let r = run_new_chip(spec, stress, s, &mut sink, Some(window));
                 sink.finish().map_err(io_err(&what))?;
                 r
             }
             None => {
-                let mut sink = FstSink::for_chip(f, &chip, &Window::all())?;
+                let mut sink = FstSink::for_chip(f, &chip, signals)?;
                 drop(chip);
                 let r = run_new_chip(spec, stress, s, &mut sink, Some(window));
                 sink.finish().map_err(io_err(&what))?;

@@ -57,6 +57,7 @@ fn the_bench_reports_the_stress_stream_it_ran() {
         ("csv", r.csv_trace_clocks_per_s),
         ("vcd", r.vcd_clocks_per_s),
         ("fst", r.fst_clocks_per_s),
+        ("vcd of some signals", r.vcd_selected_clocks_per_s),
         ("setup", r.setup_triangles_per_s),
         ("reference", r.reference_pixels_per_s),
     ] {
@@ -67,6 +68,8 @@ fn the_bench_reports_the_stress_stream_it_ran() {
         r.model_window_clocks_per_s / r.csv_trace_clocks_per_s
     );
     assert!(r.csv_bytes > 0 && r.vcd_bytes > 0 && r.fst_bytes > 0);
+    // The reduced VCD holds fewer signals than the whole one, and some.
+    assert!(r.vcd_selected_bytes > 0 && r.vcd_selected_bytes < r.vcd_bytes);
     let n = shadelsi_scene::builtin_list().len() * Method::ALL.len();
     assert_eq!(r.scenes.len(), n);
     for f in &r.scenes {
