@@ -8,7 +8,8 @@
 //!
 //! Every width, format, opcode and mode comes from a [`shadelsi_spec::Spec`]. The model knows
 //! nothing of files or trace formats: it hands a per-clock snapshot of its signals to an
-//! optional [`Probe`]. With [`NoProbe`], [`Driver::run`] (`driver`) runs the fast path
+//! optional [`Probe`], capturing only the blocks whose signals the probe wants
+//! ([`Probe::wanted`]). With [`NoProbe`], [`Driver::run`] (`driver`) runs the fast path
 //! (`fast/`), an accelerator of the clock: it simulates the array and the front end apart while
 //! a span is in the array, and runs the decoder over a batch of words while the array waits
 //! for one, and wherever it hands back it leaves the state stepping leaves (checked on the

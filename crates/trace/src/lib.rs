@@ -7,7 +7,8 @@
 //! The snapshots are batched; a full batch is formatted on a worker thread the sink starts
 //! (while the model runs on) and its text is written to the writer, in order, on the calling
 //! thread, in large writes. A [`Window`] limits a trace to a clock range and to a set of
-//! signals.
+//! signals; a sink tells the model which signals it reads ([`shadelsi_hw::Probe::wanted`]),
+//! and the model captures only their blocks.
 //!
 //! - [`CsvSink`]: a header row `clock,<signal names...>`, then one row per clock.
 //! - [`JsonlSink`]: one JSON object per clock, `{"clock":N,"bus.valid":1,...}`.
