@@ -180,15 +180,19 @@ fn a_reset_chip_runs_as_a_new_one() {
 }
 
 /// One mode's adders regrouped: each adder of the mode into clock phase 0 or 1 by the bits of
-/// `split` (all in phase 0 when `two` is false).
+/// `split` (all in phase 0 when `two` is false), never earlier than the adder before it in its
+/// channel's chain (a register steps before its addend does: the spec's rule).
 fn regroup(phases: &[Vec<[String; 2]>], two: bool, split: u32) -> Vec<Vec<[String; 2]>> {
     let all: Vec<[String; 2]> = phases.concat();
     if !two {
         return vec![all];
     }
     let mut out = vec![vec![], vec![]];
+    let mut last = [0usize; 2];
     for (i, a) in all.into_iter().enumerate() {
-        out[(split >> i) as usize & 1].push(a);
+        let chan = usize::from(a[0].starts_with("s."));
+        last[chan] = last[chan].max((split >> i) as usize & 1);
+        out[last[chan]].push(a);
     }
     out
 }
@@ -200,7 +204,7 @@ struct Variant {
     /// Per mode: two phases or one, the split, and whether a mode with channel s adds the
     /// power table's entry.
     schedules: Vec<(bool, u32, bool)>,
-    /// Register widths taken off d, s (with its fraction) and z (loads narrowed to fit).
+    /// Register widths taken off d and s (with their fractions) and z (loads narrowed to fit).
     narrower: [u32; 3],
     bus_width: u32,
     table_addr_bits: u32,
@@ -223,7 +227,9 @@ impl Variant {
         }
         spec.timing.adders = self.adders.max(widest as u32);
         let [nd, ns, nz] = self.narrower;
+        // Channel d keeps its integer bits too (it holds intensities up to the full scale).
         spec.channels.d.width -= nd;
+        spec.channels.d.frac -= nd;
         // Channel s keeps its integer bits (its fraction is at most its width less the sign).
         spec.channels.s.width -= ns;
         spec.channels.s.frac -= ns;

@@ -170,7 +170,10 @@ impl Params {
         let fd_shift = spec.channels.d.frac - o.frac;
         let fs_shift = spec.channels.s.frac - o.table_addr_bits - o.table_interp_bits - 1;
         if tap_w >= spec.channels.d.width {
-            return bad("the diffuse tap is as wide as channel d".into());
+            return bad(format!(
+                "channels.d.width: the diffuse tap (output.pixel_bits + 1 + output.frac = {tap_w} bits) must be narrower than channel d, which has {} bits",
+                spec.channels.d.width
+            ));
         }
         let tab_idx_w = o.table_index_bits();
         if tab_idx_w + o.table_interp_bits > spec.channels.s.width {

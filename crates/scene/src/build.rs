@@ -353,6 +353,13 @@ fn material_table(
     }
     let labels = std::iter::once("material".to_string())
         .chain(sf.materials.keys().map(|n| format!("materials.{n}")));
+    if let Some((field, msg)) = labels
+        .clone()
+        .zip(&materials)
+        .find_map(|(label, m)| crate::material_fit::check(limits, &label, m))
+    {
+        return Err(cx.err(field, msg));
+    }
     let gloss_warnings = labels
         .zip(&materials)
         .filter_map(|(label, m)| glossy_warning(limits.spec(), &label, m))

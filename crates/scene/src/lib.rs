@@ -39,6 +39,7 @@ mod error;
 mod fit;
 mod format;
 mod jsonpath;
+pub mod material_fit;
 pub mod math;
 mod normals;
 mod obj;

@@ -38,17 +38,31 @@ use triangle::{ModePlan, TriContext};
 
 /// How the host chooses the chip mode for a triangle: the mode whose `methods` lists the
 /// method, preferring one without the power table when the material has no specular term.
+/// None when no mode lists the method, or when the material has a specular term and no mode
+/// with the power table lists it (a diffuse-only mode would drop the highlight).
 pub fn choose_mode<'a>(modes: &'a [Mode], method: Method, material: &Material) -> Option<&'a Mode> {
     let cands: Vec<&Mode> = modes
         .iter()
         .filter(|m| m.methods.iter().any(|n| n == method.name()) && m.degree >= method.degree())
         .collect();
     let want_table = material.specular > 0.0 && method != Method::Gouraud;
-    cands
+    let exact = cands.iter().find(|m| m.specular_table == want_table);
+    if want_table {
+        return exact.copied();
+    }
+    exact.or(cands.first()).copied()
+}
+
+/// Why [`choose_mode`] found no mode for material `i`.
+fn no_mode(modes: &[Mode], method: Method, material: usize) -> SetupError {
+    if modes
         .iter()
-        .find(|m| m.specular_table == want_table)
-        .or(cands.first())
-        .copied()
+        .any(|m| m.methods.iter().any(|n| n == method.name()))
+    {
+        SetupError::NoPowerTable { method, material }
+    } else {
+        SetupError::NoMode(method)
+    }
 }
 
 /// The power table of a material: entry i = FS ks (i / 2^T)^m, quantised to the entry format
@@ -164,6 +178,9 @@ pub struct SetupOptions {
 pub enum SetupError {
     /// The spec's mode table has no mode for this method.
     NoMode(Method),
+    /// Material `material` (an index into the scene's materials) has a specular term, and no
+    /// mode with the power table lists the method.
+    NoPowerTable { method: Method, material: usize },
     /// The image is larger than the chip's coordinate registers.
     FrameTooLarge { width: u32, height: u32, max: u64 },
     /// The consumer of the records (a streamed JSON file) failed.
@@ -174,6 +191,10 @@ impl std::fmt::Display for SetupError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             SetupError::NoMode(m) => write!(f, "the hw-spec mode table has no mode for method {m}"),
+            SetupError::NoPowerTable { method, material } => write!(
+                f,
+                "material {material} has a specular term, and no mode of the hw-spec with the power table (specular_table) lists method {method}: its highlights cannot be drawn"
+            ),
             SetupError::FrameTooLarge { width, height, max } => write!(
                 f,
                 "the image is {width}x{height}, the chip's coordinate registers hold at most {max}"
@@ -303,7 +324,8 @@ pub fn setup_streaming(
     let mat_modes: Vec<&Mode> = scene
         .materials
         .iter()
-        .map(|m| choose_mode(&modes, method, m).ok_or(SetupError::NoMode(method)))
+        .enumerate()
+        .map(|(i, m)| choose_mode(&modes, method, m).ok_or_else(|| no_mode(&modes, method, i)))
         .collect::<Result<_, _>>()?;
     if scene.materials.is_empty() && scene.triangle_count() > 0 {
         return Err(SetupError::NoMode(method));

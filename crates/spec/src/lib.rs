@@ -32,7 +32,7 @@ mod validate;
 pub use array::{Channels, Depth, RegId, CHANNELS, CHANNEL_NAMES, REGS_PER_CHANNEL, REG_NAMES};
 pub use bus::{Bus, Frame, Loads, Opcodes};
 pub use format::{bits_for, mask, sext, Fixed, Load};
-pub use modes::{Mode, ModeSpec, MAX_MODES, MAX_PHASES};
+pub use modes::{MethodNeeds, Mode, ModeSpec, MAX_MODES, MAX_PHASES, METHODS};
 pub use output::{Output, OutputShifts};
 pub use timing::{Clock, Timing, MODEL_PIPELINE_STAGES};
 

@@ -33,6 +33,45 @@ pub const MAX_PHASES: usize = 2;
 /// Mode codes the model's mode decoder can hold (`2^bus.mode_bits` at most).
 pub const MAX_MODES: usize = 8;
 
+/// A host shading method as the mode table names it (the setup's `Method`; the suite checks
+/// the two agree): its name, the polynomial degree it needs, and whether it has a specular
+/// term (and so needs a mode with the power table for a glossy material).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MethodNeeds {
+    pub name: &'static str,
+    pub degree: u32,
+    pub specular: bool,
+}
+
+/// Every method a mode may list (`modes[i].methods`).
+pub const METHODS: [MethodNeeds; 5] = [
+    MethodNeeds {
+        name: "gouraud",
+        degree: 1,
+        specular: false,
+    },
+    MethodNeeds {
+        name: "bishop",
+        degree: 2,
+        specular: true,
+    },
+    MethodNeeds {
+        name: "kai-quad",
+        degree: 2,
+        specular: true,
+    },
+    MethodNeeds {
+        name: "kai-cubic",
+        degree: 3,
+        specular: true,
+    },
+    MethodNeeds {
+        name: "kai-smooth",
+        degree: 3,
+        specular: true,
+    },
+];
+
 /// A mode with its register references resolved.
 #[derive(Debug, Clone)]
 pub struct Mode {

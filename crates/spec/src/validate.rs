@@ -2,9 +2,9 @@
 //! of the spec. The checks run in a fixed order and the first failure is the error, naming the
 //! file and the field.
 
-use crate::{
-    mask, Fixed, ModeSpec, RegId, Spec, SpecError, CHANNEL_NAMES, MAX_PHASES, MODEL_PIPELINE_STAGES,
-};
+mod mode_table;
+
+use crate::{mask, Fixed, Spec, SpecError, MODEL_PIPELINE_STAGES};
 
 /// The file being checked: builds its field errors and checks the shapes sections share.
 struct Check<'a> {
@@ -59,6 +59,7 @@ impl Spec {
         self.check_loads(&c)?;
         self.check_depth(&c)?;
         self.check_output(&c)?;
+        self.check_ranges(&c)?;
         self.check_opcodes(&c)?;
         self.check_payloads(&c)?;
         self.check_timing(&c)?;
@@ -127,12 +128,13 @@ impl Spec {
         loads.push(("loads.z".into(), self.loads.z, self.depth.fixed()));
         loads.push(("loads.dz".into(), self.loads.dz, self.depth.fixed()));
         for (name, l, f) in loads {
-            let min = f.width - f.frac;
+            // A load of 0 bits would carry nothing: the register would always start at 0.
+            let min = (f.width - f.frac).max(1);
             if l < min || l > f.width {
                 return Err(c.err(
                     &name,
                     format!(
-                        "expected a load width from {min} (every integer bit and the sign) to the register width {}, got {l}",
+                        "expected a load width from {min} (every integer bit and the sign, and at least 1) to the register width {}, got {l}",
                         f.width
                     ),
                 ));
@@ -206,6 +208,46 @@ impl Spec {
                 format!(
                     "the specular channel needs at least table_addr_bits + table_interp_bits + 1 = {addr_frac} fraction bits, got {}",
                     self.channels.s.frac
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Each channel holds the values the setup loads into it: channel d intensities up to
+    /// twice the full scale (in output LSB, the diffuse tap's range), with a register wider
+    /// than the tap; channel s the table's argument up to N.H = 1.
+    fn check_ranges(&self, c: &Check) -> Result<(), SpecError> {
+        let (d, o) = (self.channels.d, &self.output);
+        if d.int_bits() < o.pixel_bits + 1 {
+            return Err(c.err(
+                "channels.d.frac",
+                format!(
+                    "channel d holds intensities up to twice the full scale (the diffuse tap's range, 2^(output.pixel_bits + 1) = {} LSB): it needs at least {} integer bits, got {} ({})",
+                    1u64 << (o.pixel_bits + 1),
+                    o.pixel_bits + 1,
+                    d.int_bits(),
+                    d.q()
+                ),
+            ));
+        }
+        let tap = o.pixel_bits + 1 + o.frac;
+        if tap >= d.width {
+            return Err(c.err(
+                "channels.d.width",
+                format!(
+                    "the diffuse tap (output.pixel_bits + 1 + output.frac = {tap} bits) must be narrower than channel d, which has {} bits",
+                    d.width
+                ),
+            ));
+        }
+        let s = self.channels.s;
+        if s.int_bits() < 1 {
+            return Err(c.err(
+                "channels.s.frac",
+                format!(
+                    "channel s holds N.H up to 1.0 (the last power-table entry): it needs at least 1 integer bit, got 0 ({})",
+                    s.q()
                 ),
             ));
         }
@@ -292,131 +334,6 @@ impl Spec {
                 "timing.adders",
                 format!("expected 1 to 8 adders, got {}", self.timing.adders),
             ));
-        }
-        Ok(())
-    }
-
-    /// The mode table: at least one mode, each valid.
-    fn check_modes(&self, c: &Check) -> Result<(), SpecError> {
-        if self.modes.is_empty() {
-            return Err(c.err("modes", "expected at least one mode".into()));
-        }
-
-        for (mi, m) in self.modes.iter().enumerate() {
-            self.check_mode(c, mi, m)?;
-        }
-        Ok(())
-    }
-
-    /// One mode: its code, degree, channels, adder schedule and loaded registers.
-    fn check_mode(&self, c: &Check, mi: usize, m: &ModeSpec) -> Result<(), SpecError> {
-        let f = |s: &str| format!("modes[{mi}].{s}");
-        if u64::from(m.code) > mask(self.bus.mode_bits) {
-            return Err(c.err(
-                &f("code"),
-                format!(
-                    "expected 0 to {} (bus.mode_bits), got {}",
-                    mask(self.bus.mode_bits),
-                    m.code
-                ),
-            ));
-        }
-        if let Some(o) = self.modes[..mi].iter().find(|o| o.code == m.code) {
-            return Err(c.err(
-                &f("code"),
-                format!("code {} is already used by mode {}", m.code, o.name),
-            ));
-        }
-        if !(1..=3).contains(&m.degree) {
-            return Err(c.err(&f("degree"), format!("expected 1 to 3, got {}", m.degree)));
-        }
-        for ch in &m.channels {
-            if !CHANNEL_NAMES.contains(&ch.as_str()) {
-                return Err(c.err(
-                    &f("channels"),
-                    format!("unknown channel `{ch}`, expected one of d, s"),
-                ));
-            }
-        }
-        if m.specular_table && !m.channels.iter().any(|ch| ch == "s") {
-            return Err(c.err(
-                &f("specular_table"),
-                "the power table is addressed by channel s, which this mode lacks".into(),
-            ));
-        }
-        if m.phases.is_empty() {
-            return Err(c.err(&f("phases"), "expected at least one phase".into()));
-        }
-        for (pi, p) in m.phases.iter().enumerate() {
-            if m.phases.len() > MAX_PHASES {
-                return Err(c.err(
-                    &f("phases"),
-                    format!(
-                        "the model supports up to {MAX_PHASES} clocks per pixel, got {}",
-                        m.phases.len()
-                    ),
-                ));
-            }
-            self.check_phase(c, mi, pi, p)?;
-        }
-        for (list, name) in [(&m.tri_regs, "tri_regs"), (&m.span_regs, "span_regs")] {
-            for r in list {
-                if RegId::parse(r).is_none() {
-                    return Err(c.err(&f(name), format!("unknown register `{r}`")));
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// One clock phase of mode `mi`: each adder sums a register and the next difference of
-    /// its own channel, within the array's adders, each register written once.
-    fn check_phase(
-        &self,
-        c: &Check,
-        mi: usize,
-        pi: usize,
-        p: &[[String; 2]],
-    ) -> Result<(), SpecError> {
-        let f = |s: &str| format!("modes[{mi}].{s}");
-        if p.len() > self.timing.adders as usize {
-            return Err(c.err(
-                &f(&format!("phases[{pi}]")),
-                format!(
-                    "uses {} adders, the array has {}",
-                    p.len(),
-                    self.timing.adders
-                ),
-            ));
-        }
-        let mut dsts = Vec::new();
-        for (ai, pair) in p.iter().enumerate() {
-            for r in pair {
-                if RegId::parse(r).is_none() {
-                    return Err(c.err(
-                        &f(&format!("phases[{pi}][{ai}]")),
-                        format!("unknown register `{r}`, expected c.r with c in d, s and r in f, d1, d2, d3"),
-                    ));
-                }
-            }
-            let d = RegId::parse(&pair[0]).unwrap();
-            let a = RegId::parse(&pair[1]).unwrap();
-            if d.chan != a.chan || a.idx != d.idx + 1 {
-                return Err(c.err(
-                    &f(&format!("phases[{pi}][{ai}]")),
-                    format!(
-                        "an adder sums a register and the next difference of its own channel, got {} + {}",
-                        pair[0], pair[1]
-                    ),
-                ));
-            }
-            if dsts.contains(&d) {
-                return Err(c.err(
-                    &f(&format!("phases[{pi}][{ai}]")),
-                    format!("register {} is written twice in one phase", pair[0]),
-                ));
-            }
-            dsts.push(d);
         }
         Ok(())
     }

@@ -376,13 +376,15 @@ fn constants(w: &mut String, p: &Params) {
             &format!("opcodes.{}", name.to_lowercase()),
         );
     }
-    sized(
-        w,
-        "MAX_SPAN",
-        "COUNT_W",
-        lit(p.count_w, p.max_span.into()),
-        "frame.max_span",
-    );
+    if span_queue::max_span_bounds(p) {
+        sized(
+            w,
+            "MAX_SPAN",
+            "COUNT_W",
+            lit(p.count_w, p.max_span.into()),
+            "frame.max_span",
+        );
+    }
     sized(
         w,
         "TAB_LEN",

@@ -6,16 +6,28 @@ use super::{lit, targets};
 use crate::params::{Params, Target};
 use std::fmt::Write;
 
+/// Whether `frame.max_span` is below the largest count the count field holds: a max_span of
+/// 2^count_bits - 1 bounds nothing (the comparison would be constant, verilator's CMPCONST),
+/// and neither the comparison nor `MAX_SPAN` is emitted.
+pub(super) fn max_span_bounds(p: &Params) -> bool {
+    u64::from(p.max_span) < shadelsi_spec::mask(p.count_w)
+}
+
 /// The queue's storage and pointers.
 pub(super) fn queue(w: &mut String, p: &Params) {
     let targets = targets();
     let used = |t: Target| p.loaded(t);
+    let below_max = if max_span_bounds(p) {
+        " & (pend_count <= MAX_SPAN)"
+    } else {
+        ""
+    };
     writeln!(
         w,
         "
   // Span queue: a SPAN whose last word is taken (count 1 .. max_span) enters at the tail,
   // with the value that word loads; the array takes the head on the edge where it frees up.
-  wire span_ok = (pend_count != {{COUNT_W{{1'b0}}}}) & (pend_count <= MAX_SPAN);
+  wire span_ok = (pend_count != {{COUNT_W{{1'b0}}}}){below_max};
   wire q_push = do_data & f_span_end & span_ok;
   wire q_pop;"
     )

@@ -88,9 +88,13 @@ module shadelsi_fbmem (
   reg [ZW-1:0] zb [0:DEPTH-1];
   reg [EW-1:0] tag [0:DEPTH-1];
   reg [EW-1:0] epoch;
-  wire [IW-1:0] a = addr[IW-1:0];
-  wire [IW-1:0] da = dump_addr[IW-1:0];
-  wire _unused_addr = &{{1'b0, addr, dump_addr, 1'b0}};
+  // The addresses zero-extended first: a memory with more words than the frame-buffer
+  // address can name (coord_bits 5: 11 address bits) still takes its index from them.
+  wire [IW+AW-1:0] addr_x = {{{{IW{{1'b0}}}}, addr}};
+  wire [IW+AW-1:0] dump_x = {{{{IW{{1'b0}}}}, dump_addr}};
+  wire [IW-1:0] a = addr_x[IW-1:0];
+  wire [IW-1:0] da = dump_x[IW-1:0];
+  wire _unused_addr = &{{1'b0, addr_x, dump_x, 1'b0}};
   assign zrd = (tag[a] == epoch) ? zb[a] : {{ZW{{1'b0}}}};
   assign dump_pix = (tag[da] == epoch) ? fb[da] : {{PW{{1'b0}}}};
   always @(posedge clk) begin
