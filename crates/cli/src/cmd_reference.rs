@@ -2,7 +2,7 @@
 //! of the chip's methods evaluated in f64) and write it as a PNG.
 
 use crate::cmd_scenes::load_counted;
-use crate::common::{write_atomic, write_png_gray, write_png_rgb, Common};
+use crate::common::{png_levels, write_atomic, write_png_gray, write_png_rgb, Common};
 use anyhow::{anyhow, Result};
 use shadelsi_reference::{render, RefMethod};
 use std::path::PathBuf;
@@ -58,7 +58,9 @@ pub fn run(a: Args) -> Result<()> {
         let rgb = img.rgb();
         write_atomic(&out, |f| write_png_rgb(f, w, h, &rgb))?;
     } else {
-        write_atomic(&out, |f| write_png_gray(f, w, h, &img.pixels))?;
+        write_atomic(&out, |f| {
+            write_png_gray(f, w, h, &png_levels(&spec, &img.pixels))
+        })?;
     }
     let covered = img.covered_count();
     if a.json {

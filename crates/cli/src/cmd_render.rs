@@ -2,7 +2,7 @@
 //! or (`--rgb`) through the materials' colour ramps (`shadelsi_lab::colour`).
 
 use crate::cmd_scenes::load_counted;
-use crate::common::{fmt_ns, write_atomic, write_png_gray, write_png_rgb, Common};
+use crate::common::{fmt_ns, png_levels, write_atomic, write_png_gray, write_png_rgb, Common};
 use crate::sim::{do_setup, simulate, simulate_plain};
 use anyhow::{bail, Result};
 use shadelsi_hw::pixels_per_clock;
@@ -56,7 +56,9 @@ pub fn run(a: Args) -> Result<()> {
     let (w, h) = (scene.width, scene.height);
     match &rgb {
         Some(px) => write_atomic(&out, |f| write_png_rgb(f, w, h, px))?,
-        None => write_atomic(&out, |f| write_png_gray(f, w, h, chip.frame_buffer()))?,
+        None => write_atomic(&out, |f| {
+            write_png_gray(f, w, h, &png_levels(&spec, chip.frame_buffer()))
+        })?,
     }
     let c = r.counters;
     let sim_ns = c.clocks as f64 * f64::from(spec.clock.period_ns);

@@ -94,6 +94,17 @@ pub fn parse_method(s: &str) -> Result<Method> {
 
 pub use crate::output::write_atomic;
 
+/// Pixels of `output.pixel_bits` bits spread over the grey PNG's 8 bits (`v * 255 / FS`,
+/// rounded; one-to-one): a chip with 4-bit pixels writes full scale as 255, not 15.
+pub fn png_levels<'a>(spec: &shadelsi_spec::Spec, px: &'a [u8]) -> std::borrow::Cow<'a, [u8]> {
+    let fs = shadelsi_spec::mask(spec.output.pixel_bits.min(8)) as u32;
+    if fs == 255 {
+        return std::borrow::Cow::Borrowed(px);
+    }
+    let spread = |v: u8| ((u32::from(v).min(fs) * 255 + fs / 2) / fs) as u8;
+    std::borrow::Cow::Owned(px.iter().map(|&v| spread(v)).collect())
+}
+
 /// Encode an 8-bit grey image as PNG into `w`.
 pub fn write_png_gray(w: &mut dyn Write, width: u32, height: u32, px: &[u8]) -> Result<()> {
     let mut buf = Vec::new();
