@@ -17,6 +17,9 @@ fn parse_edited(edit: impl FnOnce(&mut Value)) -> Result<Spec, String> {
     Spec::parse(&v.to_string(), "bad.json").map_err(|e| e.to_string())
 }
 
+/// A spec edit (on the JSON).
+type JsonEdit = Box<dyn FnOnce(&mut Value)>;
+
 /// The index of the mode called `name` in the built-in table.
 fn mode(name: &str) -> usize {
     Spec::builtin()
@@ -32,7 +35,7 @@ fn mode(name: &str) -> usize {
 fn specs_that_validated_but_could_not_work_are_refused_with_the_field() {
     let cubic2 = mode("cubic2");
     let quad2 = mode("quad2");
-    let cases: Vec<(&str, Box<dyn FnOnce(&mut Value)>, String)> = vec![
+    let cases: Vec<(&str, JsonEdit, String)> = vec![
         (
             "cubic2 span_regs [] (235 LSB)",
             Box::new(move |v| v["modes"][cubic2]["span_regs"] = json!([])),
@@ -92,7 +95,7 @@ fn specs_that_validated_but_could_not_work_are_refused_with_the_field() {
 fn the_mode_contract_names_its_field() {
     let cubic2 = mode("cubic2");
     let linear = mode("linear");
-    let refused = |edit: Box<dyn FnOnce(&mut Value)>, field: &str, says: &str| {
+    let refused = |edit: JsonEdit, field: &str, says: &str| {
         let e = parse_edited(edit).expect_err(field);
         assert!(
             e.starts_with(&format!("bad.json: field `{field}`: ")) && e.contains(says),
