@@ -356,8 +356,10 @@ fn the_variants_are_mostly_valid_and_reach_every_kind_of_schedule() {
     }
     assert!(valid > 150, "only {valid} of 200 variants are valid");
     assert!(merged > 0 && split > 0, "merged {merged} split {split}");
+    // A variant whose modes with channel s all lack the power table refuses the glossy
+    // triangle for the four methods with a specular term (it used to drop the highlight).
     assert!(
-        set_up > 4 * valid,
+        set_up > 3 * valid,
         "setup took only {set_up} of {valid} x 5 methods"
     );
 }

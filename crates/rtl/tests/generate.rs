@@ -54,11 +54,12 @@ fn widths_and_the_mode_table_come_from_the_spec() {
     }
     // Another width in the spec is another localparam, and nothing else needs to change.
     let mut v: serde_json::Value = serde_json::from_str(shadelsi_spec::BUILTIN_JSON).unwrap();
-    v["channels"]["d"]["width"] = 44.into();
-    v["loads"]["d"] = serde_json::json!([32, 32, 44, 44]);
+    // (46 bits: s9.36 still holds twice the full scale, the spec's rule.)
+    v["channels"]["d"]["width"] = 46.into();
+    v["loads"]["d"] = serde_json::json!([32, 32, 46, 46]);
     let narrow = Spec::parse(&v.to_string(), "narrow.json").unwrap();
     let chip = &generate(&narrow).unwrap().files[0].text;
-    assert!(chip.contains("localparam integer D_W = 44;"));
+    assert!(chip.contains("localparam integer D_W = 46;"));
 }
 
 #[test]
