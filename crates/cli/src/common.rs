@@ -188,3 +188,21 @@ pub fn range_line(s: &shadelsi_setup::SetupStats) -> String {
         r.clamped_pixels
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::png_levels;
+
+    #[test]
+    fn narrow_pixels_fill_the_png_range() {
+        // With output.pixel_bits 4 the full scale 15 was written as 15 of 255 (240 LSB dark).
+        let mut spec = shadelsi_spec::Spec::builtin();
+        assert_eq!(&*png_levels(&spec, &[0, 128, 255]), &[0, 128, 255]);
+        spec.output.pixel_bits = 4;
+        spec.validate("test").unwrap();
+        assert_eq!(&*png_levels(&spec, &[0, 1, 7, 15]), &[0, 17, 119, 255]);
+        spec.output.pixel_bits = 5;
+        spec.validate("test").unwrap();
+        assert_eq!(&*png_levels(&spec, &[0, 1, 16, 31]), &[0, 8, 132, 255]);
+    }
+}
