@@ -94,6 +94,17 @@ pub fn parse_method(s: &str) -> Result<Method> {
 
 pub use crate::output::write_atomic;
 
+/// Pixels of `output.pixel_bits` bits spread over the grey PNG's 8 bits (`v * 255 / FS`,
+/// rounded; one-to-one): a chip with 4-bit pixels writes full scale as 255, not 15.
+pub fn png_levels<'a>(spec: &shadelsi_spec::Spec, px: &'a [u8]) -> std::borrow::Cow<'a, [u8]> {
+    let fs = shadelsi_spec::mask(spec.output.pixel_bits.min(8)) as u32;
+    if fs == 255 {
+        return std::borrow::Cow::Borrowed(px);
+    }
+    let spread = |v: u8| ((u32::from(v).min(fs) * 255 + fs / 2) / fs) as u8;
+    std::borrow::Cow::Owned(px.iter().map(|&v| spread(v)).collect())
+}
+
 /// Encode an 8-bit grey image as PNG into `w`.
 pub fn write_png_gray(w: &mut dyn Write, width: u32, height: u32, px: &[u8]) -> Result<()> {
     let mut buf = Vec::new();
@@ -176,4 +187,22 @@ pub fn range_line(s: &shadelsi_setup::SetupStats) -> String {
         r.split_pieces,
         r.clamped_pixels
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::png_levels;
+
+    #[test]
+    fn narrow_pixels_fill_the_png_range() {
+        // With output.pixel_bits 4 the full scale 15 was written as 15 of 255 (240 LSB dark).
+        let mut spec = shadelsi_spec::Spec::builtin();
+        assert_eq!(&*png_levels(&spec, &[0, 128, 255]), &[0, 128, 255]);
+        spec.output.pixel_bits = 4;
+        spec.validate("test").unwrap();
+        assert_eq!(&*png_levels(&spec, &[0, 1, 7, 15]), &[0, 17, 119, 255]);
+        spec.output.pixel_bits = 5;
+        spec.validate("test").unwrap();
+        assert_eq!(&*png_levels(&spec, &[0, 1, 16, 31]), &[0, 8, 132, 255]);
+    }
 }
