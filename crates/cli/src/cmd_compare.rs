@@ -103,6 +103,7 @@ pub fn run(a: Args) -> Result<()> {
         );
         outln!("  histogram |error|:count  {}", histogram_line(diff));
         outln!("{}", crate::common::range_line(&model.setup));
+        outln!("{}", crate::common::mode_line(&model.setup, &spec));
         if let Some((x, y, m, r)) = diff.first_mismatch {
             outln!("  first pixel over 1 LSB: ({x}, {y}) model {m} reference {r}");
         }

@@ -32,7 +32,11 @@ pub struct Args {
 
 /// Parse `--method` for the reference: `phong` or a chip method.
 pub fn parse_ref_method(s: &str) -> Result<RefMethod> {
-    RefMethod::parse(s).ok_or_else(|| {
+    let bound = |m| match m {
+        RefMethod::Same(m) => RefMethod::Same(crate::common::with_bound(m)),
+        p => p,
+    };
+    RefMethod::parse(s).map(bound).ok_or_else(|| {
         anyhow!(
             "--method: unknown method `{s}`, expected one of {}",
             RefMethod::names()

@@ -85,6 +85,7 @@ pub fn run(a: Args) -> Result<()> {
             s.stats.words
         );
         outln!("{}", crate::common::range_line(&s.stats));
+        outln!("{}", crate::common::mode_line(&s.stats, &spec));
         outln!(
             "  clocks    {:>10}   pixels {:>9}   pixels/clock {:>9.3}",
             c.clocks,

@@ -50,5 +50,6 @@ pub fn run(a: Args) -> Result<()> {
         out.display()
     );
     outln!("{}", crate::common::range_line(&s.stats));
+    outln!("{}", crate::common::mode_line(&s.stats, &spec));
     Ok(())
 }

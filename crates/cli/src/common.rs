@@ -30,7 +30,7 @@ pub struct Common {
     /// A scene file (JSON) or the name of a built-in scene (`shadelsi scenes` lists them).
     #[arg(long, default_value = shadelsi_scene::DEFAULT_SCENE)]
     pub scene: String,
-    /// Shading method: gouraud, bishop, kai-quad, kai-cubic, kai-smooth.
+    /// Shading method: gouraud, bishop, kai-quad, kai-cubic, kai-smooth, kai-adaptive.
     #[arg(long, default_value = "kai-cubic")]
     pub method: String,
     /// Hardware specification file (default: the built-in hw-spec/shadelsi.json).
@@ -83,8 +83,24 @@ pub fn load_spec(path: Option<&Path>) -> Result<Spec> {
     }
 }
 
+static ADAPTIVE_BOUND: std::sync::OnceLock<shadelsi_setup::adaptive::Bound> =
+    std::sync::OnceLock::new();
+
+/// The global `--adaptive-bound` and `--adaptive-mean`, set once by `main`.
+pub fn set_adaptive_bound(b: shadelsi_setup::adaptive::Bound) {
+    let _ = ADAPTIVE_BOUND.set(b);
+}
+
+/// `m` with the `--adaptive-bound` given (kai-adaptive carries its bound).
+pub fn with_bound(m: Method) -> Method {
+    match (m, ADAPTIVE_BOUND.get()) {
+        (Method::KaiAdaptive(_), Some(&b)) => Method::KaiAdaptive(b),
+        _ => m,
+    }
+}
+
 pub fn parse_method(s: &str) -> Result<Method> {
-    Method::parse(s).ok_or_else(|| {
+    Method::parse(s).map(with_bound).ok_or_else(|| {
         anyhow!(
             "--method: unknown method `{s}`, expected one of {}",
             Method::names()
@@ -160,6 +176,11 @@ pub fn fmt_ns(ns: f64) -> String {
     } else {
         format!("{ns:.0} ns")
     }
+}
+
+/// The triangles per mode of a setup, as one summary line.
+pub fn mode_line(s: &shadelsi_setup::SetupStats, spec: &Spec) -> String {
+    format!("  triangles per mode: {}", s.per_mode_line(spec))
 }
 
 /// The register-range contract's counts of a setup, as one summary line.

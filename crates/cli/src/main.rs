@@ -40,6 +40,14 @@ Examples:
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
+    /// kai-adaptive's bound: the most LSB a pixel may differ from kai-cubic's (docs/method.md
+    /// section 9).
+    #[arg(long, global = true, default_value_t = shadelsi_setup::adaptive::DEFAULT_BOUND.max)]
+    adaptive_bound: u8,
+    /// kai-adaptive's mean bound: the most LSB a triangle's pixels may differ from kai-cubic's
+    /// on average (0 to 65.535, in thousandths).
+    #[arg(long, global = true, default_value_t = shadelsi_setup::adaptive::DEFAULT_BOUND.mean())]
+    adaptive_mean: f64,
 }
 
 #[derive(Subcommand, Debug)]
@@ -119,6 +127,15 @@ enum Cmd {
 
 fn main() {
     let cli = Cli::parse();
+    let Some(bound) = shadelsi_setup::adaptive::Bound::new(cli.adaptive_bound, cli.adaptive_mean)
+    else {
+        eprintln!(
+            "error: --adaptive-mean: expected 0 to 65.535 LSB, got {}",
+            cli.adaptive_mean
+        );
+        std::process::exit(EXIT_INPUT);
+    };
+    common::set_adaptive_bound(bound);
     output::install_cleanup();
     let r = match cli.cmd {
         Cmd::Render(a) => cmd_render::run(a),

@@ -345,6 +345,9 @@ pub fn shaders(
     method: RefMethod,
     full_scale: f64,
 ) -> Vec<Vec<Option<TriShader>>> {
+    if let RefMethod::Same(Method::KaiAdaptive(bound)) = method {
+        return adaptive_shaders(scene, bound, full_scale);
+    }
     let grads = match method {
         RefMethod::Same(m) => prepare(scene, m),
         RefMethod::Phong => Vec::new(),
@@ -357,6 +360,54 @@ pub fn shaders(
             (0..mesh.triangles.len())
                 .into_par_iter()
                 .map(|t| TriShader::new(scene, &grads, method, full_scale, mi, t))
+                .collect()
+        })
+        .collect()
+}
+
+/// kai-adaptive's shaders: each triangle's chosen channels (`shadelsi_setup::adaptive::plan`,
+/// which needs the spec of the chip; the built-in one, whose full scale must be
+/// `full_scale`). A scene the setup refuses has no triangles.
+fn adaptive_shaders(
+    scene: &ScreenScene,
+    bound: shadelsi_setup::adaptive::Bound,
+    full_scale: f64,
+) -> Vec<Vec<Option<TriShader>>> {
+    let spec = Spec::builtin();
+    debug_assert_eq!(spec.output.full_scale(), full_scale);
+    adaptive_shaders_for(scene, bound, &spec)
+}
+
+/// kai-adaptive's shaders for the chip `spec`.
+pub fn adaptive_shaders_for(
+    scene: &ScreenScene,
+    bound: shadelsi_setup::adaptive::Bound,
+    spec: &Spec,
+) -> Vec<Vec<Option<TriShader>>> {
+    let full_scale = spec.output.full_scale();
+    let plan = shadelsi_setup::adaptive::plan(spec, scene, bound).ok();
+    scene
+        .meshes
+        .iter()
+        .enumerate()
+        .map(|(mi, mesh)| {
+            let Some(mat) = scene.materials.get(mesh.material) else {
+                return vec![None; mesh.triangles.len()];
+            };
+            let light = Lighting::of(mat, full_scale);
+            (0..mesh.triangles.len())
+                .map(|t| {
+                    let c = plan.as_ref()?.choice(mi, t)?;
+                    Some(TriShader {
+                        kind: Kind::Poly {
+                            d: c.channels.d,
+                            s: c.channels.s,
+                        },
+                        light,
+                        z: Depth::Poly(c.channels.z),
+                        material: mesh.material,
+                    })
+                })
                 .collect()
         })
         .collect()
@@ -460,7 +511,10 @@ pub fn render_with(
 ) -> RefImage {
     let (w, h) = (scene.width as usize, scene.height as usize);
     let full_scale = spec.output.full_scale();
-    let sh = shaders(scene, method, full_scale);
+    let sh = match method {
+        RefMethod::Same(Method::KaiAdaptive(bound)) => adaptive_shaders_for(scene, bound, spec),
+        m => shaders(scene, m, full_scale),
+    };
     let order = draw_order(scene);
     // Per triangle in draw order: its coverage and shader; bucketed by row.
     struct Item<'a> {

@@ -114,6 +114,9 @@ impl<'a> Assembler<'a> {
             if self.hdr.len() > before {
                 ins.push((pos, self.hdr.len()));
             }
+            if let Some(n) = self.stats.mode_triangles.get_mut(r.mode as usize) {
+                *n += 1;
+            }
             self.stats.spans += r.spans;
             self.stats.pixels += r.pixels;
             self.stats.reseeded += r.reseeded;

@@ -11,6 +11,7 @@
 //!
 //! It must not depend on the hw model, the reference renderer, the trace crate or the CLI.
 
+pub mod adaptive;
 mod assemble;
 pub mod contract;
 mod encode;
@@ -33,7 +34,7 @@ use load::RegLoad;
 use rayon::prelude::*;
 use serde::Serialize;
 use shadelsi_scene::{Material, ScreenScene};
-use shadelsi_spec::{Mode, RegId, Spec};
+use shadelsi_spec::{Mode, RegId, Spec, MAX_MODES};
 use triangle::{ModePlan, TriContext};
 
 /// How the host chooses the chip mode for a triangle: the mode whose `methods` lists the
@@ -131,6 +132,30 @@ pub struct SetupStats {
     pub table_words: usize,
     /// What the register-range contract did (hw-spec/README.md).
     pub range: RangeStats,
+    /// Triangles sent, by the code of the mode they were drawn in.
+    pub mode_triangles: [usize; MAX_MODES],
+}
+
+impl SetupStats {
+    /// Triangles sent per mode of `spec`, by name, in `Spec::modes` order (modes with none
+    /// left out).
+    pub fn per_mode(&self, spec: &Spec) -> Vec<(String, usize)> {
+        spec.modes()
+            .iter()
+            .filter_map(|m| {
+                let n = *self.mode_triangles.get(m.code as usize)?;
+                (n > 0).then(|| (m.name.clone(), n))
+            })
+            .collect()
+    }
+    /// [`SetupStats::per_mode`] as `name n, name n`.
+    pub fn per_mode_line(&self, spec: &Spec) -> String {
+        self.per_mode(spec)
+            .iter()
+            .map(|(m, n)| format!("{m} {n}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
 }
 
 /// The whole setup of a frame.
@@ -265,6 +290,72 @@ const CHUNK: usize = 256;
 /// (bounds the memory of a streamed setup; without records everything is one batch).
 const BATCH: usize = 16;
 
+/// The order in which the setup sends triangles: meshes sorted stably by material (so each
+/// power table loads once), triangles in mesh order. Pairs (mesh, triangle).
+pub fn draw_order(scene: &ScreenScene) -> Vec<(usize, usize)> {
+    let mut order: Vec<(usize, usize)> = Vec::with_capacity(scene.triangle_count());
+    let mut mesh_order: Vec<usize> = (0..scene.meshes.len()).collect();
+    mesh_order.sort_by_key(|&m| scene.meshes[m].material);
+    for mi in mesh_order {
+        for t in 0..scene.meshes[mi].triangles.len() {
+            order.push((mi, t));
+        }
+    }
+    order
+}
+
+/// The per-triangle context of a setup of `scene` with `method` (kai-adaptive: the cubic's
+/// modes per material; its plan is set by the caller).
+pub(crate) fn context<'a>(
+    spec: &'a Spec,
+    scene: &'a ScreenScene,
+    grads: &'a [Vec<Option<Gradient>>],
+    method: Method,
+    modes: &'a [Mode],
+    opts: SetupOptions,
+) -> Result<TriContext<'a>, SetupError> {
+    // kai-adaptive loads each material's table as kai-cubic does.
+    let by = match method {
+        Method::KaiAdaptive(_) => Method::KaiCubic,
+        m => m,
+    };
+    let mat_modes: Vec<&Mode> = scene
+        .materials
+        .iter()
+        .map(|m| choose_mode(modes, by, m).ok_or(SetupError::NoMode(method)))
+        .collect::<Result<_, _>>()?;
+    if scene.materials.is_empty() && scene.triangle_count() > 0 {
+        return Err(SetupError::NoMode(method));
+    }
+    let zmax = shadelsi_spec::mask(spec.depth.zbuf_bits) as f64
+        * (2f64).powi(-(spec.depth.zbuf_bits as i32));
+    Ok(TriContext {
+        spec,
+        scene,
+        grads,
+        method,
+        full_scale: spec.output.full_scale(),
+        plans: mat_modes
+            .iter()
+            .map(|&mode| ModePlan::new(spec, modes, mode))
+            .collect(),
+        mode_plans: modes
+            .iter()
+            .map(|m| ModePlan::new(spec, modes, m))
+            .collect(),
+        adaptive: None,
+        lz: RegLoad::new(RegId { chan: 0, idx: 0 }, spec.load_z()),
+        ldz: RegLoad::new(RegId { chan: 0, idx: 0 }, spec.load_dz()),
+        zrange: ChannelRange::new(
+            &[spec.load_z(), spec.load_dz()],
+            spec.depth.fixed(),
+            [0.0, zmax],
+        ),
+        keep: !opts.skip_triangles,
+        detail: opts.detail && !opts.skip_triangles,
+    })
+}
+
 /// Set up a whole frame.
 pub fn setup(
     spec: &Spec,
@@ -300,46 +391,14 @@ pub fn setup_streaming(
         });
     }
     let modes = spec.modes();
-    let mat_modes: Vec<&Mode> = scene
-        .materials
-        .iter()
-        .map(|m| choose_mode(&modes, method, m).ok_or(SetupError::NoMode(method)))
-        .collect::<Result<_, _>>()?;
-    if scene.materials.is_empty() && scene.triangle_count() > 0 {
-        return Err(SetupError::NoMode(method));
-    }
     let grads = prepare(scene, method);
-    let zmax = shadelsi_spec::mask(spec.depth.zbuf_bits) as f64
-        * (2f64).powi(-(spec.depth.zbuf_bits as i32));
-    let ctx = TriContext {
-        spec,
-        scene,
-        grads: &grads,
-        method,
-        full_scale: spec.output.full_scale(),
-        plans: mat_modes
-            .iter()
-            .map(|&mode| ModePlan::new(spec, &modes, mode))
-            .collect(),
-        lz: RegLoad::new(RegId { chan: 0, idx: 0 }, spec.load_z()),
-        ldz: RegLoad::new(RegId { chan: 0, idx: 0 }, spec.load_dz()),
-        zrange: ChannelRange::new(
-            &[spec.load_z(), spec.load_dz()],
-            spec.depth.fixed(),
-            [0.0, zmax],
-        ),
-        keep: !opts.skip_triangles,
-        detail: opts.detail && !opts.skip_triangles,
+    let plan = match method {
+        Method::KaiAdaptive(bound) => Some(adaptive::plan(spec, scene, bound)?),
+        _ => None,
     };
-    // Triangles in material order (stable), so each power table loads once.
-    let mut order: Vec<(usize, usize)> = Vec::with_capacity(scene.triangle_count());
-    let mut mesh_order: Vec<usize> = (0..scene.meshes.len()).collect();
-    mesh_order.sort_by_key(|&m| scene.meshes[m].material);
-    for mi in mesh_order {
-        for t in 0..scene.meshes[mi].triangles.len() {
-            order.push((mi, t));
-        }
-    }
+    let mut ctx = context(spec, scene, &grads, method, &modes, opts)?;
+    ctx.adaptive = plan.as_ref();
+    let order = draw_order(scene);
     // About how many words a triangle takes (one span per row it spans; longer spans than
     // max_span take more): the chunk buffers' first size.
     let words_hint = |mi: usize, t: usize| -> usize {

@@ -8,8 +8,7 @@ use shadelsi_scene::math::{add, dot, scale, sub, V3};
 use shadelsi_scene::Material;
 
 /// A host shading method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Method {
     /// Linear interpolation of vertex intensities.
     Gouraud,
@@ -21,15 +20,26 @@ pub enum Method {
     KaiCubic,
     /// The cubic with shared vertex gradients: Mach-band-free (method.md section 8).
     KaiSmooth,
+    /// Per triangle the cheapest chip mode whose 8-bit pixels stay within the bound
+    /// of kai-cubic's on that triangle (`adaptive`, docs/method.md section 9). The bound
+    /// travels with the method so that the setup and the float reference choose alike.
+    KaiAdaptive(crate::adaptive::Bound),
+}
+
+impl Serialize for Method {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
 }
 
 impl Method {
-    pub const ALL: [Method; 5] = [
+    pub const ALL: [Method; 6] = [
         Method::Gouraud,
         Method::Bishop,
         Method::KaiQuad,
         Method::KaiCubic,
         Method::KaiSmooth,
+        Method::KaiAdaptive(crate::adaptive::DEFAULT_BOUND),
     ];
     pub fn name(&self) -> &'static str {
         match self {
@@ -38,6 +48,7 @@ impl Method {
             Method::KaiQuad => "kai-quad",
             Method::KaiCubic => "kai-cubic",
             Method::KaiSmooth => "kai-smooth",
+            Method::KaiAdaptive(_) => "kai-adaptive",
         }
     }
     pub fn parse(s: &str) -> Option<Method> {
@@ -48,7 +59,7 @@ impl Method {
         match self {
             Method::Gouraud => 1,
             Method::Bishop | Method::KaiQuad => 2,
-            Method::KaiCubic | Method::KaiSmooth => 3,
+            Method::KaiCubic | Method::KaiSmooth | Method::KaiAdaptive(_) => 3,
         }
     }
     pub fn names() -> String {
@@ -478,6 +489,8 @@ pub(crate) fn channels_with(
             .add(&bary[2].scale(v[2]))
     };
     let (control_points, d, s) = match method {
+        // The choice needs the spec (`adaptive::Plan`); its reference is the cubic.
+        Method::KaiAdaptive(_) => return channels_with(t, Method::KaiCubic, grads, points),
         Method::Gouraud => {
             let iv = t.n.map(|n| {
                 t.full_scale

@@ -81,6 +81,35 @@ pub(crate) struct TriOut {
     pub pixels: u64,
     pub reseeded: usize,
     pub range: RangeStats,
+    /// The spans' loaded registers, when asked for ([`TriContext::body`]).
+    pub raw: Vec<RawSpan>,
+}
+
+/// One span as the chip's registers hold it after its SPAN: its pixel count and
+/// per channel the registers f, D1, D2, D3 (the TRI's top difference included), as loaded.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct RawSpan {
+    pub count: u32,
+    pub regs: [[i64; 4]; 2],
+}
+
+impl TriOut {
+    /// The result of a triangle with no words yet, its words starting at `start`.
+    pub fn empty(plan: &ModePlan, material: usize, start: usize) -> TriOut {
+        TriOut {
+            rec: None,
+            err: None,
+            mode: plan.mode.code,
+            material,
+            table: plan.table,
+            end: start,
+            spans: 0,
+            pixels: 0,
+            reseeded: 0,
+            range: RangeStats::default(),
+            raw: Vec::new(),
+        }
+    }
 }
 
 /// Everything the per-triangle setup reads, shared by the worker threads.
@@ -98,6 +127,10 @@ pub(crate) struct TriContext<'a> {
     /// Keep per-triangle records; and per-span records.
     pub keep: bool,
     pub detail: bool,
+    /// Every mode of the spec, in `Spec::modes` order (kai-adaptive's choices index it).
+    pub mode_plans: Vec<ModePlan<'a>>,
+    /// kai-adaptive's choice per triangle.
+    pub adaptive: Option<&'a crate::adaptive::Plan>,
 }
 
 /// The running state of one triangle's spans.
@@ -109,6 +142,9 @@ struct SpanState {
     reseeded: usize,
     range: RangeStats,
     out: Vec<SpanSetup>,
+    /// Collect [`RawSpan`]s, starting from these TRI registers.
+    raw: Option<[[i64; 4]; 2]>,
+    raws: Vec<RawSpan>,
 }
 
 /// One span's start values: per channel [f, D1, D2, D3] (the top difference is the
@@ -131,57 +167,85 @@ impl<'a> TriContext<'a> {
         &self.spec.opcodes
     }
 
-    /// The setup of triangle `t` of mesh `mi`, appended to `enc`.
+    /// The setup of triangle `t` of mesh `mi`, appended to `enc`: in its material's mode with
+    /// the method's channels, or (kai-adaptive) in the mode and with the channels its plan
+    /// chose.
     pub fn triangle(&self, enc: &mut Encoder, mi: usize, t: usize) -> TriOut {
-        let scene = self.scene;
-        let mesh = &scene.meshes[mi];
-        let plan = &self.plans[mesh.material];
-        let idx = mesh.triangles[t];
-        let start = enc.len();
-        let mut out = TriOut {
-            rec: None,
-            err: None,
-            mode: plan.mode.code,
-            material: mesh.material,
-            table: plan.table,
-            end: start,
-            spans: 0,
-            pixels: 0,
-            reseeded: 0,
-            range: RangeStats::default(),
-        };
-        let p = idx.map(|i| mesh.positions[i as usize]);
-        let cov = match Coverage::new(p.map(|v| [v[0], v[1]])) {
+        let material = self.scene.meshes[mi].material;
+        let cov = match self.coverage(mi, t) {
             Ok(c) => c,
             Err(e) => {
-                out.err = Some(format!("mesh {mi} triangle {t}: skipped, {e}"));
+                let mut out = TriOut::empty(&self.plans[material], material, enc.len());
+                out.err = Some(e);
                 return out;
             }
         };
-        let Some(ch) = triangle_channels_with(
-            scene,
-            self.grads,
-            self.method,
-            self.full_scale,
-            mi,
-            t,
-            self.keep,
-        ) else {
+        let (plan, ch) = match self.adaptive {
+            Some(a) => match a.choice(mi, t) {
+                Some(c) => (&self.mode_plans[c.mode], Some(c.channels.clone())),
+                None => (&self.plans[material], None),
+            },
+            None => (
+                &self.plans[material],
+                triangle_channels_with(
+                    self.scene,
+                    self.grads,
+                    self.method,
+                    self.full_scale,
+                    mi,
+                    t,
+                    self.keep,
+                ),
+            ),
+        };
+        let Some(ch) = ch else {
+            let mut out = TriOut::empty(plan, material, enc.len());
             out.err = Some(format!(
                 "mesh {mi} triangle {t}: skipped, degenerate normals or position"
             ));
             return out;
         };
+        self.body(enc, mi, t, &cov, plan, ch, false)
+    }
+
+    /// The coverage of triangle `t` of mesh `mi`, or why it is skipped.
+    pub fn coverage(&self, mi: usize, t: usize) -> Result<Coverage, String> {
+        let mesh = &self.scene.meshes[mi];
+        let p = mesh.triangles[t].map(|i| mesh.positions[i as usize]);
+        Coverage::new(p.map(|v| [v[0], v[1]]))
+            .map_err(|e| format!("mesh {mi} triangle {t}: skipped, {e}"))
+    }
+
+    /// The words of triangle `t` of mesh `mi` in mode `plan` with channels `ch`, appended to
+    /// `enc`; with `raw`, each span's loaded registers are kept in [`TriOut::raw`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn body(
+        &self,
+        enc: &mut Encoder,
+        mi: usize,
+        t: usize,
+        cov: &Coverage,
+        plan: &ModePlan,
+        ch: Channels,
+        raw: bool,
+    ) -> TriOut {
+        let scene = self.scene;
+        let mesh = &scene.meshes[mi];
+        let idx = mesh.triangles[t];
+        let start = enc.len();
+        let mut out = TriOut::empty(plan, mesh.material, start);
         // TRI: dz then the mode's triangle registers (constant over the triangle).
         let dz = ch.z.c[1][0];
         let dzq = self.ldz.quantize(dz);
         enc.header(self.ops().tri, &[]);
         enc.value(dzq, self.ldz.width());
         let mut tri_values = Vec::new();
+        let mut tri_regs = [[0i64; 4]; 2];
         for r in &plan.tri {
             let v = chan_poly(&ch, r.reg.chan).map_or(0.0, |p| leading(p, r.reg.idx));
             let q = r.quantize(v);
             enc.value(q, r.width());
+            tri_regs[r.reg.chan as usize][r.reg.idx as usize] = r.ld.to_register(q);
             if self.keep {
                 tri_values.push(RegValue {
                     reg: r.reg.name(),
@@ -197,6 +261,8 @@ impl<'a> TriContext<'a> {
             reseeded: 0,
             range: RangeStats::default(),
             out: Vec::new(),
+            raw: raw.then_some(tri_regs),
+            raws: Vec::new(),
         };
         let max_span = self.spec.frame.max_span;
         cov.for_each_span(scene.width, scene.height, |s: Span| {
@@ -233,6 +299,7 @@ impl<'a> TriContext<'a> {
         out.pixels = st.pixels;
         out.reseeded = st.reseeded;
         out.range = st.range;
+        out.raw = st.raws;
         out
     }
 
@@ -365,9 +432,11 @@ impl<'a> TriContext<'a> {
         let zq = self.lz.quantize(v.z[0]);
         enc.value(zq, self.lz.width());
         let mut vals = Vec::new();
+        let mut regs = st.raw.unwrap_or_default();
         for r in &plan.span {
             let q = r.quantize(v.chan[r.reg.chan as usize][r.reg.idx as usize]);
             enc.value(q, r.width());
+            regs[r.reg.chan as usize][r.reg.idx as usize] = r.ld.to_register(q);
             if self.detail {
                 vals.push(RegValue {
                     reg: r.reg.name(),
@@ -383,6 +452,12 @@ impl<'a> TriContext<'a> {
                 z: self.lz.ld.to_register(zq),
                 values: vals,
                 words: hex(&enc.words()[span_start..], self.spec.bus.width),
+            });
+        }
+        if st.raw.is_some() {
+            st.raws.push(RawSpan {
+                count: count as u32,
+                regs,
             });
         }
         st.spans += 1;
