@@ -6,6 +6,8 @@
 //! * with a zero bound the frame buffer is kai-cubic's, bit for bit (so the setup's own pixel
 //!   rule is the chip's);
 //! * it keeps the 1-LSB promise against its own f64 reference;
+//! * at every crossing of a shared edge its value jump (`machband`) is at most kai-cubic's plus
+//!   twice the edge bound;
 //! * the setup's per-mode triangle counts are those of the triangles it sends, and it uses
 //!   more than one mode.
 
@@ -46,7 +48,7 @@ fn model_stays_within_the_bound_of_kai_cubic() {
     let spec = Spec::builtin();
     for s in scenes() {
         let cubic = run(&spec, &s, Method::KaiCubic);
-        for bound in [DEFAULT_BOUND, Bound::new(2, 0.2).expect("bound")] {
+        for bound in [DEFAULT_BOUND, Bound::new(2, 0.2, 2.0).expect("bound")] {
             let what = format!("{} kai-adaptive {bound}", s.name);
             let a = run(&spec, &s, Method::KaiAdaptive(bound));
             let (worst, sum) = difference(&a, &cubic, &what);
@@ -73,7 +75,7 @@ fn model_stays_within_the_bound_of_kai_cubic() {
 #[test]
 fn a_zero_bound_draws_kai_cubic_bit_for_bit() {
     let spec = Spec::builtin();
-    let zero = Bound::new(0, 0.0).expect("bound");
+    let zero = Bound::new(0, 0.0, 0.0).expect("bound");
     for s in scenes() {
         let cubic = run(&spec, &s, Method::KaiCubic);
         let a = run(&spec, &s, Method::KaiAdaptive(zero));
@@ -128,5 +130,29 @@ fn statistics_count_the_triangles_sent_per_mode() {
             s.name
         );
         assert!(st.stats.words < cubic.stats.words, "{}", s.name);
+    }
+}
+
+#[test]
+fn value_jumps_across_shared_edges_grow_by_at_most_twice_the_edge_bound() {
+    use shadelsi_reference::{machband::crossings, RefMethod};
+    for s in scenes() {
+        let (_, cubic) = crossings(&s, RefMethod::Same(Method::KaiCubic));
+        let (_, adaptive) = crossings(&s, RefMethod::Same(Method::KaiAdaptive(DEFAULT_BOUND)));
+        assert_eq!(cubic.len(), adaptive.len(), "{}: other crossings", s.name);
+        assert!(!cubic.is_empty(), "{}: no shared edge crossed", s.name);
+        // The float evaluation of two polynomials at one point: 1e-9 LSB of slack.
+        let allowed = 2.0 * DEFAULT_BOUND.edge() + 1e-9;
+        for (c, a) in cubic.iter().zip(&adaptive) {
+            assert!(
+                a.value_jump <= c.value_jump + allowed,
+                "{}: at ({}, {}) the jump is {} LSB, kai-cubic's {}",
+                s.name,
+                a.x,
+                a.y,
+                a.value_jump,
+                c.value_jump
+            );
+        }
     }
 }

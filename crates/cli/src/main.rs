@@ -48,6 +48,10 @@ struct Cli {
     /// on average (0 to 65.535, in thousandths).
     #[arg(long, global = true, default_value_t = shadelsi_setup::adaptive::DEFAULT_BOUND.mean())]
     adaptive_mean: f64,
+    /// kai-adaptive's edge bound: the most LSB a triangle's float intensity may differ from
+    /// kai-cubic's where its edges cross row centres (0 to 65.535, in thousandths).
+    #[arg(long, global = true, default_value_t = shadelsi_setup::adaptive::DEFAULT_BOUND.edge())]
+    adaptive_edge: f64,
 }
 
 #[derive(Subcommand, Debug)]
@@ -127,11 +131,15 @@ enum Cmd {
 
 fn main() {
     let cli = Cli::parse();
-    let Some(bound) = shadelsi_setup::adaptive::Bound::new(cli.adaptive_bound, cli.adaptive_mean)
-    else {
+    let bound = shadelsi_setup::adaptive::Bound::new(
+        cli.adaptive_bound,
+        cli.adaptive_mean,
+        cli.adaptive_edge,
+    );
+    let Some(bound) = bound else {
         eprintln!(
-            "error: --adaptive-mean: expected 0 to 65.535 LSB, got {}",
-            cli.adaptive_mean
+            "error: --adaptive-mean {}, --adaptive-edge {}: expected 0 to 65.535 LSB",
+            cli.adaptive_mean, cli.adaptive_edge
         );
         std::process::exit(EXIT_INPUT);
     };

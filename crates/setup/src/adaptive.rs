@@ -18,12 +18,15 @@ use shadelsi_raster::{Coverage, Span};
 use shadelsi_scene::{Material, ScreenScene};
 use shadelsi_spec::{Mode, OutputShifts, Spec};
 
-/// How far a triangle's pixels may be from kai-cubic's: at most `max` LSB at any pixel, and at
-/// most `mean_milli` thousandths of an LSB on average over the triangle's pixels.
+/// How far a triangle may be from kai-cubic: its pixels at most `max` LSB at any pixel and at
+/// most `mean_milli` thousandths of an LSB on average over the triangle's pixels; its float
+/// intensity at most `edge_milli` thousandths of an LSB where its edges cross row centres (so
+/// a value jump across a shared edge grows by at most twice that over kai-cubic's).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Bound {
     pub max: u8,
     pub mean_milli: u16,
+    pub edge_milli: u16,
 }
 
 impl Bound {
@@ -31,29 +34,45 @@ impl Bound {
     pub fn mean(&self) -> f64 {
         f64::from(self.mean_milli) / 1000.0
     }
-    /// `max` LSB and a mean of `mean` LSB (rounded to thousandths; None outside 0..=65.535
-    /// or not finite).
-    pub fn new(max: u8, mean: f64) -> Option<Bound> {
-        let m = (mean * 1000.0).round();
-        (m.is_finite() && (0.0..=f64::from(u16::MAX)).contains(&m)).then_some(Bound {
+    /// The edge bound in LSB.
+    pub fn edge(&self) -> f64 {
+        f64::from(self.edge_milli) / 1000.0
+    }
+    /// `max` LSB, a mean of `mean` LSB and an edge bound of `edge` LSB (both rounded to
+    /// thousandths; None outside 0..=65.535 or not finite).
+    pub fn new(max: u8, mean: f64, edge: f64) -> Option<Bound> {
+        let milli = |v: f64| {
+            let m = (v * 1000.0).round();
+            (m.is_finite() && (0.0..=f64::from(u16::MAX)).contains(&m)).then_some(m as u16)
+        };
+        Some(Bound {
             max,
-            mean_milli: m as u16,
+            mean_milli: milli(mean)?,
+            edge_milli: milli(edge)?,
         })
     }
 }
 
 impl std::fmt::Display for Bound {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "max {} LSB, mean {} LSB", self.max, self.mean())
+        write!(
+            f,
+            "max {} LSB, mean {} LSB, edge {} LSB",
+            self.max,
+            self.mean(),
+            self.edge()
+        )
     }
 }
 
-/// The default bound: at most 1 LSB from kai-cubic at any pixel and 0.05 LSB on average over
-/// each triangle, so that the frame's mean error against exact Phong grows by at most about
-/// 0.05 LSB (docs/method.md section 9).
+/// The default bound: at most 1 LSB from kai-cubic at any pixel (so the largest error against
+/// exact Phong grows by at most 1 LSB), 0.1 LSB on average over each triangle (on the corpus the
+/// mean error against Phong then grows by at most 0.013 LSB), and 0.5 LSB at the edges, so that
+/// no value jump across a shared edge grows by more than 1 LSB (docs/method.md section 9).
 pub const DEFAULT_BOUND: Bound = Bound {
     max: 1,
-    mean_milli: 50,
+    mean_milli: 100,
+    edge_milli: 500,
 };
 /// Words of a MODE command (one header word).
 const MODE_WORDS: u64 = 1;
@@ -280,6 +299,7 @@ impl Chooser<'_, '_> {
             return out;
         }
         let mat = &scene.materials[material];
+        let fs = ctx.full_scale;
         let mesh = &scene.meshes[mi];
         let tri = mesh.triangles[t].map(|i| mesh.positions[i as usize]);
         let samples = samples(scene, &cov, tri.map(|v| [v[0], v[1]]));
@@ -305,7 +325,13 @@ impl Chooser<'_, '_> {
                 // sum / n <= mean_milli / 1000, in integers.
                 let mean_ok =
                     sum * 1000 <= u64::from(self.bound.mean_milli) * reference.len() as u64;
-                let within = px.len() == reference.len() && worst <= self.bound.max && mean_ok;
+                let within = px.len() == reference.len()
+                    && worst <= self.bound.max
+                    && mean_ok
+                    && samples.edges.iter().all(|p| {
+                        let (a, b) = (lit(&chans, mat, fs, *p), lit(&cubic, mat, fs, *p));
+                        (a - b).abs() <= self.bound.edge()
+                    });
                 if within {
                     out.push(Passed {
                         mode: mode_ix,
@@ -411,28 +437,65 @@ pub(crate) fn chip_pixels(
     }
 }
 
-/// The fitting samples of a triangle: (x, y, weight) at its pixel centres (weight 1)
-/// and at the cubic's ten domain points (weight [`DOMAIN_WEIGHT`]).
+/// The fitting samples of a triangle: (x, y, weight) at its pixel centres (weight 1), where its
+/// edges cross row centres ([`EDGE_WEIGHT`]) and at the cubic's ten domain points
+/// ([`DOMAIN_WEIGHT`]).
 struct Samples {
     pts: Vec<[f64; 3]>,
+    /// The edge samples' points.
+    edges: Vec<[f64; 2]>,
+}
+
+/// The float intensity of channels `ch` at `p` above ambient, by the reference's rule:
+/// max(0, d) + FS ks clamp(s, 0, 1)^m (no s: no table term).
+fn lit(ch: &Channels, mat: &Material, full_scale: f64, p: [f64; 2]) -> f64 {
+    let spec = ch.s.as_ref().map_or(0.0, |s| {
+        full_scale * mat.specular * s.eval(p[0], p[1]).clamp(0.0, 1.0).powf(mat.shininess)
+    });
+    ch.d.eval(p[0], p[1]).max(0.0) + spec
 }
 
 fn samples(scene: &ScreenScene, cov: &Coverage, v: [[f64; 2]; 3]) -> Samples {
     let mut pts = Vec::new();
+    let mut edges = Vec::new();
     cov.for_each_span(scene.width, scene.height, |s: Span| {
         let yc = f64::from(s.y) + 0.5;
         for x in s.x0..=s.x1 {
             pts.push([f64::from(x) + 0.5, yc, 1.0]);
         }
     });
+    // Where each edge crosses a row centre inside the image: there the neighbour's channels
+    // meet this triangle's, and holding the fit to the cubic there keeps the value jump
+    // across a shared edge small (what `machband` measures).
+    let (w, h) = (f64::from(scene.width), f64::from(scene.height));
+    for e in 0..3 {
+        let (a, b) = (v[e], v[(e + 1) % 3]);
+        let dy = b[1] - a[1];
+        if dy == 0.0 {
+            continue;
+        }
+        let (lo, hi) = (a[1].min(b[1]).max(0.0), a[1].max(b[1]).min(h));
+        let mut y = (lo - 0.5).ceil() + 0.5;
+        while y <= hi {
+            let x = a[0] + (y - a[1]) * (b[0] - a[0]) / dy;
+            if (0.0..w).contains(&x) {
+                pts.push([x, y, EDGE_WEIGHT]);
+                edges.push([x, y]);
+            }
+            y += 1.0;
+        }
+    }
     for (i, j, k) in DOMAIN {
         let b = [i, j, k].map(|e| f64::from(e) / 3.0);
         let x = b[0] * v[0][0] + b[1] * v[1][0] + b[2] * v[2][0];
         let y = b[0] * v[0][1] + b[1] * v[1][1] + b[2] * v[2][1];
         pts.push([x, y, DOMAIN_WEIGHT]);
     }
-    Samples { pts }
+    Samples { pts, edges }
 }
+
+/// Weight of a sample where an edge crosses a row centre, beside a pixel's 1.
+const EDGE_WEIGHT: f64 = 1.0;
 
 /// Barycentric numerators (over 3) of the cubic's domain points.
 const DOMAIN: [(u8, u8, u8); 10] = [
@@ -461,16 +524,10 @@ fn candidate(
     let s3 = cubic.s.as_ref();
     let (d, s) = match form {
         Form::Cubic => (cubic.d, if mode.specular_table { cubic.s } else { None }),
-        Form::FitLit => {
-            let ks = full_scale * mat.specular;
-            let lit = |x: f64, y: f64| {
-                let spec = s3.map_or(0.0, |s| {
-                    ks * s.eval(x, y).clamp(0.0, 1.0).powf(mat.shininess)
-                });
-                cubic.d.eval(x, y).max(0.0) + spec
-            };
-            (fit(deg, smp, lit)?, None)
-        }
+        Form::FitLit => (
+            fit(deg, smp, |x, y| lit(cubic, mat, full_scale, [x, y]))?,
+            None,
+        ),
         Form::FitPair => {
             let s = fit(deg, smp, |x, y| s3.map_or(0.0, |s| s.eval(x, y)))?;
             (fit(deg, smp, |x, y| cubic.d.eval(x, y))?, Some(s))
