@@ -70,7 +70,11 @@ pub fn corpus_rows(spec: &Spec, dir: &std::path::Path) -> Result<Vec<(String, St
     let mut v = Vec::new();
     for f in files {
         let scene = shadelsi_scene::load(&f).map_err(|e| e.to_string())?;
-        for m in [Method::Gouraud, Method::KaiCubic] {
+        for m in [
+            Method::Gouraud,
+            Method::KaiCubic,
+            Method::KaiAdaptive(shadelsi_setup::adaptive::DEFAULT_BOUND),
+        ] {
             v.push((
                 format!("{} ({}x{})", scene.name, scene.width, scene.height),
                 throughput_row(spec, &scene, m)?,

@@ -9,6 +9,7 @@
 //! * [`scenes`]: the per-scene tables of docs/results.md (model against the float reference,
 //!   Mach bands, pixels per clock) through the libraries' public APIs.
 //! * [`ledger`]: the claims ledger of docs/paper.md.
+//! * [`adaptive`]: kai-adaptive beside kai-cubic on the corpus (speed, error, edge jumps).
 //! * [`report`]: one list of generated blocks and the command that rebuilds or checks them
 //!   (`shadelsi report`).
 //!
@@ -17,6 +18,7 @@
 //! `shadelsi bench --json` print (their logic is `shadelsi_lab`'s), so they run the binary by
 //! path.
 
+pub mod adaptive;
 pub mod curve;
 pub mod figures;
 pub mod ledger;

@@ -126,6 +126,10 @@ pub const SECTIONS: &[Section] = &[
         let rows = ledger::corpus_rows(&c.spec, &c.root.join(CORPUS))?;
         Ok(ledger::corpus_markdown(&rows, CORPUS))
     }),
+    lib("adaptive-corpus", RESULTS, |c| {
+        let rows = crate::adaptive::corpus_rows(&c.spec, &c.root.join(CORPUS))?;
+        Ok(crate::adaptive::markdown(&rows))
+    }),
     lib("throughput-stress", RESULTS, |c| {
         c.stress().map(|v| ledger::stress_markdown(&v))
     }),

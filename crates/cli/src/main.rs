@@ -41,7 +41,7 @@ struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
     /// kai-adaptive's bound: the most LSB a pixel may differ from kai-cubic's (docs/method.md
-    /// section 9).
+    /// section 10).
     #[arg(long, global = true, default_value_t = shadelsi_setup::adaptive::DEFAULT_BOUND.max)]
     adaptive_bound: u8,
     /// kai-adaptive's mean bound: the most LSB a triangle's pixels may differ from kai-cubic's

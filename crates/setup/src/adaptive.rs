@@ -1,4 +1,4 @@
-//! kai-adaptive (docs/method.md section 9): per triangle the cheapest mode of the spec whose
+//! kai-adaptive (docs/method.md section 10): per triangle the cheapest mode of the spec whose
 //! 8-bit pixels stay within a bound of the paper's cubic (kai-cubic) on that triangle.
 //!
 //! For each triangle the host sets up kai-cubic and every candidate mode into scratch words,
@@ -68,7 +68,7 @@ impl std::fmt::Display for Bound {
 /// The default bound: at most 1 LSB from kai-cubic at any pixel (so the largest error against
 /// exact Phong grows by at most 1 LSB), 0.1 LSB on average over each triangle (on the corpus the
 /// mean error against Phong then grows by at most 0.013 LSB), and 0.5 LSB at the edges, so that
-/// no value jump across a shared edge grows by more than 1 LSB (docs/method.md section 9).
+/// no value jump across a shared edge grows by more than 1 LSB (docs/method.md section 10).
 pub const DEFAULT_BOUND: Bound = Bound {
     max: 1,
     mean_milli: 100,

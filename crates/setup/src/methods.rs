@@ -21,7 +21,7 @@ pub enum Method {
     /// The cubic with shared vertex gradients: Mach-band-free (method.md section 8).
     KaiSmooth,
     /// Per triangle the cheapest chip mode whose 8-bit pixels stay within the bound
-    /// of kai-cubic's on that triangle (`adaptive`, docs/method.md section 9). The bound
+    /// of kai-cubic's on that triangle (`adaptive`, docs/method.md section 10). The bound
     /// travels with the method so that the setup and the float reference choose alike.
     KaiAdaptive(crate::adaptive::Bound),
 }
