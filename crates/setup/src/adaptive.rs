@@ -596,10 +596,12 @@ fn solve(mut a: Vec<Vec<f64>>) -> Option<Vec<f64>> {
             return None;
         }
         a.swap(col, piv);
-        for r in col + 1..n {
-            let k = a[r][col] / a[col][col];
-            for c in col..=n {
-                a[r][c] -= k * a[col][c];
+        let (top, rest) = a.split_at_mut(col + 1);
+        let prow = &top[col];
+        for row in rest.iter_mut() {
+            let k = row[col] / prow[col];
+            for (v, p) in row[col..].iter_mut().zip(&prow[col..]) {
+                *v -= k * p;
             }
         }
     }
