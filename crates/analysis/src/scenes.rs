@@ -60,13 +60,18 @@ pub fn cells(spec: &Spec, scenes: &[ScreenScene]) -> Result<Vec<Cell>, String> {
             let same = diff(&run, &render(scene, RefMethod::Same(m), spec));
             let phong = diff(&run, &render(scene, RefMethod::Phong, spec));
             let st = &run.setup;
-            let modes = scene
-                .materials
-                .iter()
-                .filter_map(|mat| {
-                    shadelsi_setup::choose_mode(&spec.modes(), m, mat).map(|x| x.name.clone())
-                })
-                .collect();
+            // kai-adaptive mixes modes per triangle (its corpus table counts them).
+            let modes = if matches!(m, Method::KaiAdaptive(_)) {
+                vec!["mixed".to_string()]
+            } else {
+                scene
+                    .materials
+                    .iter()
+                    .filter_map(|mat| {
+                        shadelsi_setup::choose_mode(&spec.modes(), m, mat).map(|x| x.name.clone())
+                    })
+                    .collect()
+            };
             Ok(Cell {
                 scene: scene.name.clone(),
                 method: m,
