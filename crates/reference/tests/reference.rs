@@ -384,7 +384,11 @@ fn same_method_reference_uses_the_output_rule() {
     // 255 ka + max(0, d) + 255 ks clamp(s, 0, 1)^m from the setup's polynomials.
     let s = curved_scene(0.5);
     let m = &s.materials[0];
-    for method in Method::ALL {
+    // kai-adaptive's channels come from its plan (tests/adaptive.rs checks its reference).
+    for method in Method::ALL
+        .into_iter()
+        .filter(|m| !matches!(m, Method::KaiAdaptive(_)))
+    {
         let grads = shadelsi_setup::prepare(&s, method);
         let ch = shadelsi_setup::triangle_channels(&s, &grads, method, FS, 0, 0).unwrap();
         let img = render(&s, RefMethod::Same(method), &Spec::builtin());

@@ -36,8 +36,12 @@ fn modes_follow_method_and_specular_term() {
     assert_eq!(name(Method::KaiSmooth, 0.5), "cubic2");
     assert_eq!(name(Method::KaiCubic, 0.0), "cubic1");
     assert_eq!(name(Method::KaiSmooth, 0.0), "cubic1");
-    // Every chosen mode is at least as high in degree as the method and serves it.
-    for m in Method::ALL {
+    // Every chosen mode is at least as high in degree as the method and serves it (kai-adaptive
+    // picks a mode per triangle: tests/adaptive.rs).
+    for m in Method::ALL
+        .into_iter()
+        .filter(|m| !matches!(m, Method::KaiAdaptive(_)))
+    {
         for s in [0.0, 0.5] {
             let mode = choose_mode(&modes, m, &material(s)).expect("mode");
             assert!(mode.degree >= m.degree(), "{m}: mode {}", mode.name);

@@ -4,6 +4,7 @@
 
 use shadelsi_raster::Coverage;
 use shadelsi_scene::ScreenScene;
+use shadelsi_setup::adaptive;
 use shadelsi_setup::{
     ambient_value, choose_mode, power_table, prepare, quantized_differences, setup,
     triangle_channels, Encoder, Method, SetupOptions,
@@ -24,19 +25,37 @@ fn reference_stream(spec: &Spec, scene: &ScreenScene, method: Method) -> Vec<u64
         .map(|m| power_table(spec, m))
         .collect();
     let (mut cur_mat, mut cur_table, mut cur_mode) = (None, None::<&Vec<u32>>, None);
+    // kai-adaptive: each triangle's mode and channels from its plan.
+    let plan = match method {
+        Method::KaiAdaptive(b) => Some(adaptive::plan(spec, scene, b).expect("plan")),
+        _ => None,
+    };
     for mi in meshes {
         let mesh = &scene.meshes[mi];
         let mat = &scene.materials[mesh.material];
-        let mode = choose_mode(&modes, method, mat).expect("mode");
+        let by = if plan.is_some() {
+            Method::KaiCubic
+        } else {
+            method
+        };
+        let material_mode = choose_mode(&modes, by, mat).expect("mode");
         for t in 0..mesh.triangles.len() {
             let p = mesh.triangles[t].map(|i| mesh.positions[i as usize]);
             let Ok(cov) = Coverage::new(p.map(|v| [v[0], v[1]])) else {
                 continue;
             };
-            let Some(ch) =
-                triangle_channels(scene, &grads, method, spec.output.full_scale(), mi, t)
-            else {
-                continue;
+            let (mode, ch) = match &plan {
+                Some(p) => match p.choice(mi, t) {
+                    Some(c) => (&modes[c.mode], c.channels.clone()),
+                    None => continue,
+                },
+                None => {
+                    match triangle_channels(scene, &grads, method, spec.output.full_scale(), mi, t)
+                    {
+                        Some(ch) => (material_mode, ch),
+                        None => continue,
+                    }
+                }
             };
             let spans = cov.spans(scene.width, scene.height);
             if spans.is_empty() {
@@ -188,7 +207,8 @@ fn setup_words_equal_the_plain_reference_encoding() {
             "mixed {method}"
         );
         assert_eq!(s.stats.degenerate, 2, "{method}: {:?}", s.warnings);
-        if method != Method::Gouraud {
+        // (kai-adaptive may pick no table mode at all.)
+        if method != Method::Gouraud && !matches!(method, Method::KaiAdaptive(_)) {
             assert_eq!(s.stats.table_loads, 1, "{method}");
             // TABLE for entry 0, then two entries a TABLE_PAIR.
             assert_eq!(
