@@ -8,7 +8,7 @@ use crate::camera::{Camera, Projection};
 use crate::error::SceneError;
 use crate::fit::{bounds_of, fit, scene_bounds, Bounds};
 use crate::format::{
-    CameraDef, CylinderDef, FitDef, IcosphereDef, MeshDef, ObjDef, PlaneDef, ScaleDef, SceneFile,
+    CameraDef, CylinderDef, FitDef, IcosphereDef, MeshDef, Obj, ObjDef, PlaneDef, ScaleDef, SceneFile,
     ScreenTrianglesDef, TorusDef, TransformDef, UvSphereDef,
 };
 use crate::math::{normalize, V3};
@@ -127,14 +127,12 @@ impl Ctx<'_> {
 
     fn camera(
         &self,
-        def: &Option<CameraDef>,
+        def: Option<CameraDef>,
         bounds: Option<&Bounds>,
         width: u32,
         height: u32,
     ) -> Result<Camera, SceneError> {
-        let mut def = def
-            .clone()
-            .unwrap_or_else(|| CameraDef::Perspective(Default::default()));
+        let mut def = def.unwrap_or_else(|| CameraDef::Perspective(Default::default()));
         let fitted = matches!(def, CameraDef::Fit(_));
         if let CameraDef::Fit(fd) = &def {
             let f = |s: &str| format!("camera.fit{}{s}", if s.is_empty() { "" } else { "." });
@@ -224,25 +222,25 @@ enum Kind<'a> {
 /// The kinds present in a mesh definition, with their field names.
 fn kinds(m: &MeshDef) -> Vec<(&'static str, Kind<'_>)> {
     let mut v = Vec::new();
-    if let Some(d) = &m.uv_sphere {
+    if let Some(d) = m.uv_sphere.as_deref() {
         v.push(("uv_sphere", Kind::UvSphere(d)));
     }
-    if let Some(d) = &m.icosphere {
+    if let Some(d) = m.icosphere.as_deref() {
         v.push(("icosphere", Kind::Icosphere(d)));
     }
-    if let Some(d) = &m.torus {
+    if let Some(d) = m.torus.as_deref() {
         v.push(("torus", Kind::Torus(d)));
     }
-    if let Some(d) = &m.cylinder {
+    if let Some(d) = m.cylinder.as_deref() {
         v.push(("cylinder", Kind::Cylinder(d)));
     }
-    if let Some(d) = &m.plane {
+    if let Some(d) = m.plane.as_deref() {
         v.push(("plane", Kind::Plane(d)));
     }
-    if let Some(d) = &m.obj {
+    if let Some(d) = m.obj.as_deref() {
         v.push(("obj", Kind::Obj(d)));
     }
-    if let Some(d) = &m.screen_triangles {
+    if let Some(d) = m.screen_triangles.as_deref() {
         v.push(("screen_triangles", Kind::Screen(d)));
     }
     v
@@ -264,6 +262,10 @@ pub(crate) fn build(
     let (width, height) = frame_size(&cx, &sf, limits)?;
     let table = material_table(&cx, &sf, limits)?;
     let light = cx.unit("light.direction", sf.light.direction, "light direction")?;
+    let camera = match &sf.camera {
+        Some(c) => Some(c.kind().map_err(|m| cx.err("camera", m))?),
+        None => None,
+    };
 
     let mut warnings = table.gloss_warnings;
     let (pending, mut counts) = gather_meshes(
@@ -277,6 +279,7 @@ pub(crate) fn build(
     let view = project_scene(
         &cx,
         &sf,
+        camera,
         pending,
         (width, height),
         &mut counts,
@@ -341,7 +344,7 @@ fn material_table(
     match &sf.material {
         Some(m) => {
             cx.material("material", m)?;
-            materials.push(m.clone());
+            materials.push(m.0.clone());
         }
         None => materials.push(default_material()),
     }
@@ -349,7 +352,7 @@ fn material_table(
     for (name, m) in &sf.materials {
         cx.material(&format!("materials.{name}"), m)?;
         by_name.insert(name.clone(), materials.len());
-        materials.push(m.clone());
+        materials.push(m.0.clone());
     }
     let labels = std::iter::once("material".to_string())
         .chain(sf.materials.keys().map(|n| format!("materials.{n}")));
@@ -368,7 +371,7 @@ fn material_table(
 /// world space awaiting the camera. Screen meshes are counted here (all read, all drawn).
 fn gather_meshes(
     cx: &Ctx,
-    defs: &[MeshDef],
+    defs: &[Obj<MeshDef>],
     by_name: &BTreeMap<String, usize>,
     frame: (u32, u32),
     base_dir: &Path,
@@ -487,6 +490,7 @@ struct View {
 fn project_scene(
     cx: &Ctx,
     sf: &SceneFile,
+    camera_def: Option<CameraDef>,
     pending: Vec<Pending>,
     (width, height): (u32, u32),
     counts: &mut TriangleCounts,
@@ -495,14 +499,14 @@ fn project_scene(
     // Light and normals are in world space when a camera is involved.
     let world = sf.camera.is_some() || sf.meshes.iter().any(|m| m.screen_triangles.is_none());
     let all = bounds_of(pending.iter().filter_map(Pending::world));
-    let camera = if world {
-        Some(cx.camera(&sf.camera, all.as_ref(), width, height)?)
-    } else {
-        None
-    };
-    let fit_def = match &sf.camera {
+    let fit_def = match &camera_def {
         Some(CameraDef::Fit(f)) => f.clone(),
         _ => FitDef::default(),
+    };
+    let camera = if world {
+        Some(cx.camera(camera_def, all.as_ref(), width, height)?)
+    } else {
+        None
     };
     let bounds = scene_bounds(&pending, all, &fit_def, width, height);
     let mut notes = Vec::new();
@@ -661,6 +665,25 @@ pub(crate) fn screen_area2(a: V3, b: V3, c: V3) -> f64 {
     (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
 }
 
+/// How far outside the frame a screen position may be, in pixels (2^24). A triangle is
+/// rasterised by 64-bit edge functions, products of coordinate differences: within this band
+/// they resolve the pixel centres with room to spare; at 1e20 the centres vanish, and at 1e154
+/// the area overflows.
+pub const SCREEN_GUARD_BAND: f64 = 16_777_216.0;
+
+/// A number as written in messages: `1e154`, not 155 digits.
+fn short(v: f64) -> String {
+    if v.abs() >= 1e9 {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+fn within_guard_band(c: f64, side: u32) -> bool {
+    (-SCREEN_GUARD_BAND..=f64::from(side) + SCREEN_GUARD_BAND).contains(&c)
+}
+
 pub(crate) fn inside_frame(p: V3, width: u32, height: u32) -> bool {
     p[0] >= 0.0 && p[0] <= width as f64 && p[1] >= 0.0 && p[1] <= height as f64
 }
@@ -681,6 +704,20 @@ fn screen_triangles(
     for (k, &p) in st.positions.iter().enumerate() {
         let pf = format!("{f}.positions[{k}]");
         cx.vector(&pf, p)?;
+        for (axis, side) in [(0, width), (1, height)] {
+            if !within_guard_band(p[axis], side) {
+                return Err(cx.err(
+                    format!("{pf}[{axis}]"),
+                    format!(
+                        "{} is too far outside the {width}x{height} frame: a screen position \
+                         must be within {SCREEN_GUARD_BAND} pixels of it (beyond that, the \
+                         64-bit arithmetic of the triangle's area and edges cannot place the \
+                         pixel centres, and the triangle would be lost)",
+                        short(p[axis])
+                    ),
+                ));
+            }
+        }
         if !(0.0..=1.0).contains(&p[2]) {
             return Err(cx.err(
                 format!("{pf}[2]"),

@@ -35,8 +35,16 @@ pub(crate) type CameraProblem = (&'static str, String);
 impl Camera {
     /// The view frame from eye, target and up.
     pub fn frame(eye: V3, target: V3, up: V3) -> Result<(V3, V3, V3), CameraProblem> {
-        let forward = normalize(sub(target, eye))
-            .ok_or(("target", "the target is at the eye".to_string()))?;
+        let view = sub(target, eye);
+        if view.iter().any(|c| !c.is_finite()) {
+            return Err((
+                "target",
+                "the target is too far from the eye (target - eye overflows a 64-bit float)"
+                    .to_string(),
+            ));
+        }
+        let forward =
+            normalize(view).ok_or(("target", "the target is at the eye".to_string()))?;
         let up_n = normalize(up).ok_or(("up", "zero-length up vector".to_string()))?;
         let side = cross(forward, up_n);
         if length(side) < 1e-9 {

@@ -23,12 +23,14 @@ pub enum SceneError {
         message: String,
     },
     /// Well-formed JSON that does not fit the format: a wrong type, an unknown field (the
-    /// message lists the expected ones), a missing field, a wrong array length.
-    #[error("{file}:{line}:{column}: {message}")]
+    /// message lists the expected ones), a missing field, a wrong array length. `field` is
+    /// the path of the value at that place (None at the top level).
+    #[error("{file}:{line}:{column}: {}{message}", field_prefix(.field))]
     Format {
         file: String,
         line: usize,
         column: usize,
+        field: Option<String>,
         message: String,
     },
     /// A value that fits the format but is not allowed, at a field path.
@@ -58,10 +60,11 @@ impl SceneError {
         }
     }
 
-    /// The field path, for semantic errors.
+    /// The field path, for semantic errors and for format errors below the top level.
     pub fn field(&self) -> Option<&str> {
         match self {
             SceneError::Field { field, .. } => Some(field),
+            SceneError::Format { field, .. } => field.as_deref(),
             _ => None,
         }
     }
@@ -87,6 +90,12 @@ impl SceneError {
             message: message.to_string(),
         }
     }
+}
+
+fn field_prefix(field: &Option<String>) -> String {
+    field
+        .as_ref()
+        .map_or(String::new(), |f| format!("field `{f}`: "))
 }
 
 /// An I/O error's message without the trailing ` (os error N)`.

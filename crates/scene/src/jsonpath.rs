@@ -1,6 +1,6 @@
 //! A small JSON scanner that tracks the field path, used to name the field of a number that
-//! does not fit a 64-bit float (like `1e999`). serde_json reports such a number only by line
-//! and column; the format promises a field path for it.
+//! does not fit a 64-bit float (like `1e999`), and the field at the line and column of any
+//! error serde_json reports (it gives only the line and column; the format promises a field).
 
 /// A number that overflows f64, with where it is.
 #[derive(Debug, Clone, PartialEq)]
@@ -42,6 +42,36 @@ fn path_of(stack: &[Seg]) -> String {
 /// The first number in `text` that parses to an infinite f64, or None (also None when the
 /// text stops being JSON before one is found; serde_json reports that).
 pub(crate) fn first_nonfinite_number(text: &str) -> Option<BadNumber> {
+    match scan(text, usize::MAX)? {
+        Found::Bad(b) => Some(b),
+        Found::At(_) => None,
+    }
+}
+
+/// The field path at serde_json's `line` and `column` of an error (its column counts the
+/// bytes read on the line, so the place is just after them), or None when the text is not
+/// JSON before it or the place is at the top level.
+pub(crate) fn path_at(text: &str, line: usize, column: usize) -> Option<String> {
+    let line_start = if line <= 1 {
+        0
+    } else {
+        text.match_indices('\n').nth(line - 2)?.0 + 1
+    };
+    let stop = line_start + column;
+    match scan(text, stop)? {
+        Found::At(p) if !p.is_empty() => Some(p),
+        _ => None,
+    }
+}
+
+enum Found {
+    Bad(BadNumber),
+    /// The path at the stop offset.
+    At(String),
+}
+
+/// Walk `text` to byte offset `stop` (the path there), or to the first non-finite number.
+fn scan(text: &str, stop: usize) -> Option<Found> {
     let b = text.as_bytes();
     let mut stack: Vec<Seg> = Vec::new();
     let mut expect_key = false;
@@ -49,6 +79,9 @@ pub(crate) fn first_nonfinite_number(text: &str) -> Option<BadNumber> {
     let mut line = 1;
     let mut line_start = 0;
     while i < b.len() {
+        if i >= stop {
+            return Some(Found::At(path_of(&stack)));
+        }
         let c = b[i];
         match c {
             b'\n' => {
@@ -118,12 +151,12 @@ pub(crate) fn first_nonfinite_number(text: &str) -> Option<BadNumber> {
                 let tok = text.get(start..i)?;
                 if let Ok(v) = tok.parse::<f64>() {
                     if !v.is_finite() {
-                        return Some(BadNumber {
+                        return Some(Found::Bad(BadNumber {
                             path: path_of(&stack),
                             text: tok.to_string(),
                             line,
                             column: text.get(line_start..start)?.chars().count() + 1,
-                        });
+                        }));
                     }
                 }
             }
@@ -135,7 +168,7 @@ pub(crate) fn first_nonfinite_number(text: &str) -> Option<BadNumber> {
             _ => return None,
         }
     }
-    None
+    (stop != usize::MAX).then(|| Found::At(path_of(&stack)))
 }
 
 #[cfg(test)]
@@ -154,5 +187,13 @@ mod tests {
         assert_eq!(first_nonfinite_number("{\"a\": 1e300}"), None);
         assert_eq!(first_nonfinite_number("}}}]"), None);
         assert_eq!(first_nonfinite_number("{\"a\": \"unterminated"), None);
+    }
+
+    #[test]
+    fn path_at_a_place() {
+        let t = "{\"camera\": {\"perspective\": [1, 2]},\n \"meshes\": [{}, {\"torus\": 3}]}";
+        assert_eq!(path_at(t, 1, 27).as_deref(), Some("camera.perspective"));
+        assert_eq!(path_at(t, 2, 26).as_deref(), Some("meshes[1].torus"));
+        assert_eq!(path_at(t, 1, 0), None);
     }
 }

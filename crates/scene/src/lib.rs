@@ -47,7 +47,7 @@ mod shapes;
 mod span_scene;
 mod stress;
 
-pub use build::{default_material, max_frame_side, MAX_MESH_TRIANGLES};
+pub use build::{default_material, max_frame_side, MAX_MESH_TRIANGLES, SCREEN_GUARD_BAND};
 pub use error::SceneError;
 pub use fit::{Bounds, FitCamera};
 use math::{add, normalize};
@@ -339,6 +339,7 @@ pub fn parse_full(
                 file: file.to_string(),
                 line,
                 column,
+                field: None,
                 message: "expected a scene object `{ ... }`".to_string(),
             });
         }
@@ -403,6 +404,7 @@ fn json_error(e: &serde_json::Error, text: &str, file: &str) -> SceneError {
             file: file.to_string(),
             line,
             column,
+            field: jsonpath::path_at(text, line, column),
             message,
         },
         _ => SceneError::Syntax {

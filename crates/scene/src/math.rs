@@ -24,8 +24,15 @@ pub fn cross(a: V3, b: V3) -> V3 {
 pub fn length(a: V3) -> f64 {
     dot(a, a).sqrt()
 }
-/// The unit vector along `a`, or None for a zero, NaN or infinite vector.
+/// The unit vector along `a`, or None for a zero, NaN or infinite vector. The vector is
+/// first divided by its largest component, so that a finite vector as long as 1e200 (whose
+/// squared length overflows) or as short as 1e-200 (underflows) still has its direction.
 pub fn normalize(a: V3) -> Option<V3> {
+    let m = a.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+    if !(m > 0.0 && m.is_finite()) {
+        return None;
+    }
+    let a = [a[0] / m, a[1] / m, a[2] / m];
     let l = length(a);
     if l > 0.0 && l.is_finite() {
         Some(scale(a, 1.0 / l))

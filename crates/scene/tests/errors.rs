@@ -42,14 +42,15 @@ fn wrong_type_has_line_and_column() {
     assert_eq!(e.line_column(), Some((2, 16)));
     assert_eq!(
         e.to_string(),
-        "scenes/x.json:2:16: invalid type: string \"48\", expected u32"
+        "scenes/x.json:2:16: field `height`: invalid type: string \"48\", expected a whole \
+         number 0..=4294967295"
     );
     let e = err(&screen_scene(&format!(
         r#"{{ "positions": [[4.0, 3.5]], {NORMALS}, "indices": [] }}"#
     )));
     assert!(
         e.to_string()
-            .contains("invalid length 2, expected an array of length 3"),
+            .contains("invalid length 2, expected an array of 3 numbers"),
         "{e}"
     );
 }
@@ -65,7 +66,7 @@ fn unknown_field_has_line_and_column_and_the_expected_fields() {
     assert_eq!(e.line_column(), Some((3, 24)));
     assert_eq!(
         e.to_string(),
-        "scenes/x.json:3:24: unknown field `colour`, expected one of `ambient`, `diffuse`, \
+        "scenes/x.json:3:24: field `material.colour`: unknown field `colour`, expected one of `ambient`, `diffuse`, \
          `specular`, `shininess`, `ramp`"
     );
     let e = err(&screen_scene(&format!(
@@ -83,7 +84,7 @@ fn unknown_field_has_line_and_column_and_the_expected_fields() {
     );
     assert!(
         e.to_string()
-            .starts_with("scenes/x.json:2:24: unknown field `sphere`"),
+            .starts_with("scenes/x.json:2:24: field `meshes[0].sphere`: unknown field `sphere`"),
         "{e}"
     );
     assert!(e.to_string().contains("`uv_sphere`, `icosphere`"), "{e}");
@@ -329,7 +330,8 @@ fn format_errors_have_readable_expectations() {
     );
     assert!(
         e.to_string().contains(
-            "unknown variant `fisheye`, expected one of `orthographic`, `perspective`, `fit`"
+            "field `camera.fisheye`: unknown field `fisheye`, expected one of `orthographic`, \
+             `perspective`, `fit`"
         ),
         "{e}"
     );
@@ -344,7 +346,7 @@ fn format_errors_have_readable_expectations() {
     );
     assert!(
         e.to_string()
-            .contains("invalid value: integer `-1`, expected u32"),
+            .contains("field `meshes[0].icosphere.subdivisions`: invalid value: integer `-1`, expected a whole number"),
         "{e}"
     );
     let e = err(r#"{ "width": 64, "light": { "direction": [0, 0, 1] }, "meshes": [] }"#);
