@@ -19,6 +19,9 @@ pub struct Args {
     /// Triangles in the synthetic stress mesh (setup and model throughput).
     #[arg(long, default_value_t = 100_000)]
     pub triangles: usize,
+    /// Most triangles --triangles may ask for.
+    #[arg(long, value_name = "N", default_value_t = shadelsi_scene::DEFAULT_MAX_TRIANGLES)]
+    pub max_triangles: u64,
     /// Hardware specification file (default: the built-in one).
     #[arg(long)]
     pub spec: Option<PathBuf>,
@@ -34,7 +37,7 @@ pub fn run(a: Args) -> Result<()> {
     let spec = load_spec(a.spec.as_deref())?;
     let opts = BenchOptions {
         runs: a.runs,
-        triangles: a.triangles,
+        triangles: crate::common::stress_triangles(a.triangles, a.max_triangles)?,
         scenes: !a.no_scenes,
         model_only: a.model_only,
     };

@@ -4,6 +4,7 @@
 //! experiment is [`shadelsi_lab::compare::compare`]; this parses, prints and writes the heat
 //! map.
 
+use crate::common::SceneLimits;
 use crate::common::{write_atomic, write_png_rgb, Common, Failed};
 use anyhow::{anyhow, Result};
 use shadelsi_lab::compare::{compare, histogram_line, Against};
@@ -21,6 +22,9 @@ pub enum AgainstArg {
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
+    /// Scene resource limits.
+    #[command(flatten)]
+    pub limits: SceneLimits,
     /// A scene file (JSON) or the name of a built-in scene (`shadelsi scenes` lists them).
     #[arg(long, default_value = shadelsi_scene::DEFAULT_SCENE)]
     pub scene: String,
@@ -49,6 +53,7 @@ pub fn run(a: Args) -> Result<()> {
         method: a.method.clone(),
         spec: a.spec.clone(),
         out: None,
+        limits: a.limits.clone(),
     };
     let spec = common.spec()?;
     let scene = common.scene()?;

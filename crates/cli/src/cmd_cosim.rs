@@ -10,7 +10,7 @@
 //! model and of the Verilator build of the RTL on the same command stream, untraced and with
 //! VCD tracing.
 
-use crate::common::{load_scene, load_spec, parse_method, Failed};
+use crate::common::{load_scene, SceneLimits, load_spec, parse_method, Failed};
 use crate::sim::do_setup;
 use anyhow::{anyhow, bail, Context, Result};
 use serde_json::json;
@@ -24,6 +24,9 @@ use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
+    /// Scene resource limits.
+    #[command(flatten)]
+    pub limits: SceneLimits,
     /// A scene file (JSON) or the name of a built-in scene (`shadelsi scenes` lists them).
     #[arg(long, default_value = shadelsi_scene::DEFAULT_SCENE)]
     pub scene: String,
@@ -134,8 +137,8 @@ fn workdir(keep: &Option<PathBuf>) -> Result<(PathBuf, Option<tempfile::TempDir>
 }
 
 fn scene_words(spec: &Spec, a: &Args) -> Result<(ScreenScene, Vec<u64>)> {
-    let scene = load_scene(&a.scene, spec)?;
-    let method = parse_method(&a.method)?;
+    let scene = load_scene(&a.scene, spec, &a.limits)?;
+    let method = parse_method("--method", &a.method)?;
     let s = do_setup(spec, &scene, method, SetupOptions::default())?;
     Ok((scene, s.words))
 }
@@ -263,7 +266,7 @@ fn bench_words(spec: &Spec, a: &Args) -> Result<(String, (u32, u32), Vec<u64>)> 
         let what = format!("scene {}, method {}", scene.name, a.method);
         return Ok((what, (scene.width, scene.height), words));
     }
-    let scene = shadelsi_lab::bench::stress_scene(a.triangles);
+    let scene = shadelsi_lab::bench::stress_scene(crate::common::stress_triangles(a.triangles, a.limits.max_triangles)?);
     let s = do_setup(
         spec,
         &scene,

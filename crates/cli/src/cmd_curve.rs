@@ -3,7 +3,7 @@
 //! and the cubic from the normalised normal, and of their end derivatives, in LSB.
 
 use crate::common::write_atomic;
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, bail, Result};
 use shadelsi_analysis::{curve, figures};
 use std::io::Write;
 use std::path::PathBuf;
@@ -17,8 +17,9 @@ pub struct Args {
     /// "quadratic": [...], "cubic": [...]}, the largest value errors times 255.
     #[arg(long)]
     pub json: bool,
-    /// Also write the plot of error against angle (log scale) as PNG.
-    #[arg(long, value_name = "FILE.png")]
+    /// Also write a file, in the format its extension names: `.png` the plot of error
+    /// against angle (log scale), `.json` the JSON object, `.md` the table.
+    #[arg(long, value_name = "FILE.png|.json|.md")]
     pub out: Option<PathBuf>,
 }
 
@@ -32,9 +33,26 @@ pub fn run(a: Args) -> Result<()> {
         out!("{}", t.markdown());
     }
     if let Some(p) = &a.out {
-        let max = angles.iter().copied().fold(90.0, f64::max);
-        let png = figures::curve_plot(&angles, max.ceil()).map_err(|e| anyhow!(e))?;
-        write_atomic(p, |f: &mut dyn Write| Ok(f.write_all(&png)?))?;
+        let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("");
+        let bytes = match ext.to_ascii_lowercase().as_str() {
+            "png" => {
+                let max = angles.iter().copied().fold(90.0, f64::max);
+                figures::curve_plot(&angles, max.ceil()).map_err(|e| anyhow!(e))?
+            }
+            "json" => format!("{}\n", t.json()).into_bytes(),
+            "md" => t.markdown().into_bytes(),
+            _ => bail!(
+                "--out {}: cannot write {}; the extension says the format: .png (the plot), \
+                 .json (the JSON object) or .md (the table)",
+                p.display(),
+                if ext.is_empty() {
+                    "a file without an extension".to_string()
+                } else {
+                    format!("a `.{ext}` file")
+                }
+            ),
+        };
+        write_atomic(p, |f: &mut dyn Write| Ok(f.write_all(&bytes)?))?;
         if !a.json {
             outln!("wrote {}", p.display());
         }

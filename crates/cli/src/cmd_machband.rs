@@ -4,6 +4,7 @@
 //! float shading functions; mean, 95th percentile and maximum per method.
 
 use crate::cmd_reference::parse_ref_method;
+use crate::common::SceneLimits;
 use crate::common::{write_atomic, Common};
 use anyhow::{bail, Result};
 use shadelsi_reference::machband::table;
@@ -12,6 +13,9 @@ use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
+    /// Scene resource limits.
+    #[command(flatten)]
+    pub limits: SceneLimits,
     /// A scene file (JSON) or the name of a built-in scene (`shadelsi scenes` lists them).
     #[arg(long, default_value = shadelsi_scene::DEFAULT_SCENE)]
     pub scene: String,
@@ -34,7 +38,7 @@ pub fn parse_methods(s: &str) -> Result<Vec<RefMethod>> {
     }
     let v: Vec<RefMethod> = s
         .split(',')
-        .map(|m| parse_ref_method(m.trim()))
+        .map(|m| parse_ref_method("--methods", m.trim()))
         .collect::<Result<_>>()?;
     if v.is_empty() {
         bail!("--methods: no method given");
@@ -49,6 +53,7 @@ pub fn run(a: Args) -> Result<()> {
         method: "kai-cubic".into(),
         spec: None,
         out: None,
+        limits: a.limits.clone(),
     };
     let scene = common.scene()?;
     let t = table(&scene, &methods);

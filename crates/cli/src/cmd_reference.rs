@@ -2,6 +2,7 @@
 //! of the chip's methods evaluated in f64) and write it as a PNG.
 
 use crate::cmd_scenes::load_counted;
+use crate::common::SceneLimits;
 use crate::common::{write_atomic, write_png_gray, write_png_rgb, Common};
 use anyhow::{anyhow, Result};
 use shadelsi_reference::{render, RefMethod};
@@ -9,6 +10,9 @@ use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
+    /// Scene resource limits.
+    #[command(flatten)]
+    pub limits: SceneLimits,
     /// A scene file (JSON) or the name of a built-in scene (`shadelsi scenes` lists them).
     #[arg(long, default_value = shadelsi_scene::DEFAULT_SCENE)]
     pub scene: String,
@@ -30,11 +34,11 @@ pub struct Args {
     pub json: bool,
 }
 
-/// Parse `--method` for the reference: `phong` or a chip method.
-pub fn parse_ref_method(s: &str) -> Result<RefMethod> {
+/// Parse a reference method given to `flag`: `phong` or a chip method.
+pub fn parse_ref_method(flag: &str, s: &str) -> Result<RefMethod> {
     RefMethod::parse(s).ok_or_else(|| {
         anyhow!(
-            "--method: unknown method `{s}`, expected one of {}",
+            "{flag}: unknown method `{s}`, expected one of {}",
             RefMethod::names()
         )
     })
@@ -46,8 +50,9 @@ pub fn run(a: Args) -> Result<()> {
         method: a.method,
         spec: a.spec,
         out: a.out,
+        limits: a.limits.clone(),
     };
-    let method = parse_ref_method(&common.method)?;
+    let method = parse_ref_method("--method", &common.method)?;
     let spec = common.spec()?;
     let loaded = load_counted(&common)?;
     let scene = &loaded.scene;

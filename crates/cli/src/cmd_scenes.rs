@@ -18,7 +18,7 @@ pub struct Args {
 
 /// Load the scene of `c` with its triangle counts, printing its warnings on standard error.
 pub fn load_counted(c: &Common) -> Result<Loaded> {
-    let limits = shadelsi_scene::Limits::from_spec(&c.spec()?);
+    let limits = c.limits.of(&c.spec()?);
     let l = shadelsi_scene::resolve_full(&c.scene, &limits).map_err(|e| anyhow!("{e}"))?;
     for w in &l.scene.warnings {
         eprintln!("warning: {}: {w}", c.scene);

@@ -3,10 +3,10 @@
 //! [`shadelsi_lab::sweep::sweep`] (its doc says what is measured), the plot
 //! [`shadelsi_lab::plot::plot`]; this parses, writes the plot and prints the table.
 
-use crate::common::{load_scene, load_spec, parse_method, progress, write_atomic, write_png_rgb};
+use crate::common::{load_scene, SceneLimits, load_spec, parse_method, progress, write_atomic, write_png_rgb};
 use anyhow::{anyhow, bail, Result};
 use shadelsi_lab::plot::{plot, PLOT_H, PLOT_W};
-use shadelsi_lab::sweep::{sweep, Row, SweepSpec, LENGTHS};
+use shadelsi_lab::sweep::{lengths, sweep, Row, SweepSpec};
 use shadelsi_scene::ScreenScene;
 use shadelsi_spec::edit::Group;
 use std::path::PathBuf;
@@ -23,6 +23,9 @@ pub enum GroupArg {
 
 #[derive(clap::Args, Debug)]
 pub struct Args {
+    /// Scene resource limits.
+    #[command(flatten)]
+    pub limits: SceneLimits,
     /// Register group whose fraction bits are swept.
     #[arg(long, value_enum)]
     pub group: GroupArg,
@@ -71,7 +74,7 @@ pub fn run(a: Args) -> Result<()> {
         GroupArg::Depth => Group::Depth,
     };
     let bits = parse_bits(&a.bits)?;
-    let method = parse_method(&a.mode_method)?;
+    let method = parse_method("--mode-method", &a.mode_method)?;
     let base = load_spec(a.spec.as_deref())?;
     let names: Vec<String> = match &a.scenes {
         Some(s) => s
@@ -89,7 +92,7 @@ pub fn run(a: Args) -> Result<()> {
     }
     let scenes: Vec<ScreenScene> = names
         .iter()
-        .map(|n| load_scene(n, &base))
+        .map(|n| load_scene(n, &base, &a.limits))
         .collect::<Result<_>>()?;
     let out = a
         .out
@@ -111,7 +114,7 @@ pub fn run(a: Args) -> Result<()> {
         let v = serde_json::json!({
             "group": group.field(), "method": method.name(), "scenes": names,
             "base_spec": base.name, "width_rule": "width = max(old width, int bits + frac + sign); loads keep the low bits they drop",
-            "lengths": LENGTHS, "rows": rows, "plot": out.display().to_string(),
+            "lengths": lengths(&base), "rows": rows, "plot": out.display().to_string(),
         });
         outln!("{v}");
     } else {
@@ -128,7 +131,8 @@ fn print_table(
     method: shadelsi_setup::Method,
     names: &[String],
 ) {
-    let longest = LENGTHS[LENGTHS.len() - 1];
+    let lengths = lengths(base);
+    let (shortest, longest) = (lengths[0], lengths[lengths.len() - 1]);
     outln!(
         "sweep of {}.frac (shipped: {}), mode of {}, scenes {}",
         group.field(),
@@ -146,9 +150,9 @@ fn print_table(
         "max error",
         "break span (px)",
         if group == Group::Depth {
-            "per-length max z-buffer error in steps (16..2048)"
+            format!("per-length max z-buffer error in steps ({shortest}..{longest})")
         } else {
-            "per-length max error (16..2048)"
+            format!("per-length max error ({shortest}..{longest})")
         }
     );
     let join = |v: &mut dyn Iterator<Item = u32>, sep: &str| {

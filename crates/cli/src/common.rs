@@ -39,6 +39,45 @@ pub struct Common {
     /// Output file.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub limits: SceneLimits,
+}
+
+/// The resource limits of a scene, taken by every command that loads one: past a limit the
+/// scene is refused before it is built (see `shadelsi_scene::Limits`, docs/scene-format.md).
+#[derive(Args, Debug, Clone)]
+#[command(next_help_heading = "Scene limits")]
+pub struct SceneLimits {
+    /// Most triangles a scene may have, over all its meshes (refused before they are made).
+    #[arg(long, value_name = "N", default_value_t = shadelsi_scene::DEFAULT_MAX_TRIANGLES)]
+    pub max_triangles: u64,
+    /// Most spans (rows of triangles within the frame) a scene may make.
+    #[arg(long, value_name = "N", default_value_t = shadelsi_scene::DEFAULT_MAX_SPANS)]
+    pub max_spans: u64,
+    /// Largest scene or OBJ file read, in MiB (only regular files are read).
+    #[arg(long, value_name = "MIB", default_value_t = shadelsi_scene::DEFAULT_MAX_FILE_BYTES >> 20)]
+    pub max_file_mib: u64,
+}
+
+impl Default for SceneLimits {
+    fn default() -> Self {
+        SceneLimits {
+            max_triangles: shadelsi_scene::DEFAULT_MAX_TRIANGLES,
+            max_spans: shadelsi_scene::DEFAULT_MAX_SPANS,
+            max_file_mib: shadelsi_scene::DEFAULT_MAX_FILE_BYTES >> 20,
+        }
+    }
+}
+
+impl SceneLimits {
+    /// The scene limits of `spec` with these resource limits.
+    pub fn of(&self, spec: &Spec) -> shadelsi_scene::Limits {
+        let mut l = shadelsi_scene::Limits::from_spec(spec);
+        l.max_triangles = self.max_triangles;
+        l.max_spans = self.max_spans;
+        l.max_file_bytes = self.max_file_mib.saturating_mul(1 << 20);
+        l
+    }
 }
 
 impl Common {
@@ -47,10 +86,10 @@ impl Common {
     }
     /// The scene, its frame size checked against `--spec` (the built-in spec without it).
     pub fn scene(&self) -> Result<ScreenScene> {
-        load_scene(&self.scene, &self.spec()?)
+        load_scene(&self.scene, &self.spec()?, &self.limits)
     }
     pub fn method(&self) -> Result<Method> {
-        parse_method(&self.method)
+        parse_method("--method", &self.method)
     }
     /// The output path, or `default` when none was given.
     pub fn out_or(&self, default: impl Into<PathBuf>) -> PathBuf {
@@ -67,13 +106,26 @@ impl Common {
 }
 
 /// A built-in scene or a scene file, checked against `spec`; its warnings go to stderr.
-pub fn load_scene(name: &str, spec: &Spec) -> Result<ScreenScene> {
-    let limits = shadelsi_scene::Limits::from_spec(spec);
+pub fn load_scene(name: &str, spec: &Spec, caps: &SceneLimits) -> Result<ScreenScene> {
+    let limits = caps.of(spec);
     let s = shadelsi_scene::resolve_for(name, &limits).map_err(|e| anyhow!("{e}"))?;
     for w in &s.warnings {
         eprintln!("warning: {name}: {w}");
     }
     Ok(s)
+}
+
+/// `--triangles` of a synthetic stress mesh, refused past `max` (`--max-triangles`) with the
+/// memory it would need, rather than clamped.
+pub fn stress_triangles(triangles: usize, max: u64) -> Result<usize> {
+    if triangles as u64 > max {
+        anyhow::bail!(
+            "--triangles: {triangles} triangles would need about {} MiB, more than the limit of \
+             {max} triangles (raise it with --max-triangles)",
+            shadelsi_scene::estimate_bytes(triangles as u64, triangles as u64) >> 20
+        );
+    }
+    Ok(triangles)
 }
 
 pub fn load_spec(path: Option<&Path>) -> Result<Spec> {
@@ -83,10 +135,11 @@ pub fn load_spec(path: Option<&Path>) -> Result<Spec> {
     }
 }
 
-pub fn parse_method(s: &str) -> Result<Method> {
+/// A chip method given to the flag `flag` (named in the error).
+pub fn parse_method(flag: &str, s: &str) -> Result<Method> {
     Method::parse(s).ok_or_else(|| {
         anyhow!(
-            "--method: unknown method `{s}`, expected one of {}",
+            "{flag}: unknown method `{s}`, expected one of {}",
             Method::names()
         )
     })

@@ -4,7 +4,7 @@
 //! * every regression scene is set up and run on the model and compared with the
 //!   same-method float reference: the largest error in LSB;
 //! * the span length at which the 1 LSB bound first breaks is measured directly: for each
-//!   length L in [`LENGTHS`] the scene [`shadelsi_scene::span_scene`] (one triangle whose top
+//!   length L of [`lengths`] the scene [`shadelsi_scene::span_scene`] (one triangle whose top
 //!   row is exactly L pixels, with strongly curved normals) is run on the model and compared;
 //!   reported is the smallest L whose maximum error exceeds 1 LSB (or none up to the
 //!   longest). For the depth group the error measured on these scenes is that of the z-buffer
@@ -23,8 +23,22 @@ use shadelsi_setup::Method;
 use shadelsi_spec::edit::{with_frac, Group};
 use shadelsi_spec::Spec;
 
-/// Span lengths of the synthetic scenes.
-pub const LENGTHS: [u32; 8] = [16, 32, 64, 128, 256, 512, 1024, 2048];
+/// The shortest span length of the synthetic scenes.
+pub const SHORTEST_LENGTH: u32 = 16;
+
+/// Span lengths of the synthetic scenes: powers of two from [`SHORTEST_LENGTH`] up to the
+/// spec's longest span (`frame.max_span`, which ends the list when it is no power of two).
+pub fn lengths(spec: &Spec) -> Vec<u32> {
+    let max = spec.frame.max_span.max(1);
+    let mut v: Vec<u32> = std::iter::successors(Some(SHORTEST_LENGTH.min(max)), |&l| {
+        l.checked_mul(2).filter(|&n| n <= max)
+    })
+    .collect();
+    if v.last() != Some(&max) {
+        v.push(max);
+    }
+    v
+}
 
 /// An error that stands for "the bound is broken": the chip raised an error or the
 /// coverage differs.
@@ -124,7 +138,8 @@ fn references(scenes: &[ScreenScene], method: Method, base: &Spec) -> Vec<RefIma
 /// Run the sweep; `tick` is called once per fraction-bit count done (for a progress bar).
 pub fn sweep(w: &SweepSpec, tick: &(dyn Fn() + Sync)) -> Result<Vec<Row>, LabError> {
     let refs = references(w.scenes, w.method, w.base);
-    let syn: Vec<ScreenScene> = LENGTHS
+    let lengths = lengths(w.base);
+    let syn: Vec<ScreenScene> = lengths
         .iter()
         .map(|&l| shadelsi_scene::span_scene(l))
         .collect();
@@ -132,7 +147,7 @@ pub fn sweep(w: &SweepSpec, tick: &(dyn Fn() + Sync)) -> Result<Vec<Row>, LabErr
     w.bits
         .par_iter()
         .map(|&f| {
-            let r = row(w, f, &refs, &syn, &syn_refs);
+            let r = row(w, f, &refs, (&lengths, &syn, &syn_refs));
             tick();
             r
         })
@@ -143,8 +158,7 @@ fn row(
     w: &SweepSpec,
     f: u32,
     refs: &[RefImage],
-    syn: &[ScreenScene],
-    syn_refs: &[RefImage],
+    (lengths, syn, syn_refs): (&[u32], &[ScreenScene], &[RefImage]),
 ) -> Result<Row, LabError> {
     let spec = match with_frac(w.base, w.group, f) {
         Ok(s) => s,
@@ -171,7 +185,7 @@ fn row(
         .collect::<Result<_, LabError>>()?;
     let mut spans = Vec::new();
     let mut break_len = None;
-    for ((s, r), &l) in syn.iter().zip(syn_refs).zip(&LENGTHS) {
+    for ((s, r), &l) in syn.iter().zip(syn_refs).zip(lengths) {
         let c = run(s, r)?;
         let e = if w.group == Group::Depth {
             depth_error(&c)
@@ -193,4 +207,23 @@ fn row(
         spans,
         break_len,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lengths_follow_the_specs_longest_span() {
+        let mut spec = Spec::builtin();
+        assert_eq!(spec.frame.max_span, 2048);
+        assert_eq!(lengths(&spec), [16, 32, 64, 128, 256, 512, 1024, 2048]);
+        spec.frame.max_span = 3000;
+        assert_eq!(
+            lengths(&spec),
+            [16, 32, 64, 128, 256, 512, 1024, 2048, 3000]
+        );
+        spec.frame.max_span = 100;
+        assert_eq!(lengths(&spec), [16, 32, 64, 100]);
+    }
 }

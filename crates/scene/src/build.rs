@@ -53,9 +53,40 @@ pub fn default_material() -> Material {
 
 struct Ctx<'a> {
     file: &'a str,
+    limits: &'a crate::Limits,
+    /// Triangles of the meshes taken so far, against `limits.max_triangles`.
+    triangles: std::cell::Cell<u64>,
 }
 
 impl Ctx<'_> {
+    /// Count `n` more triangles for mesh `base`, before they are made: refused past the
+    /// per-mesh limit or the scene's limit.
+    fn take_triangles(&self, base: &str, n: u64) -> Result<(), SceneError> {
+        if n > MAX_MESH_TRIANGLES {
+            return Err(self.err(
+                base,
+                format!(
+                    "would make {n} triangles, more than the limit of {MAX_MESH_TRIANGLES} per \
+                     mesh"
+                ),
+            ));
+        }
+        let total = self.triangles.get().saturating_add(n);
+        let max = self.limits.max_triangles;
+        if total > max {
+            return Err(self.err(
+                base,
+                format!(
+                    "would bring the scene to {total} triangles (about {} MiB), more than the \
+                     limit of {max} (raise it with --max-triangles)",
+                    crate::estimate_bytes(total, 0) >> 20
+                ),
+            ));
+        }
+        self.triangles.set(total);
+        Ok(())
+    }
+
     fn err(&self, field: impl Into<String>, message: impl std::fmt::Display) -> SceneError {
         SceneError::field_err(self.file, field, message)
     }
@@ -258,7 +289,11 @@ pub(crate) fn build(
     default_name: &str,
     limits: &crate::Limits,
 ) -> Result<Loaded, SceneError> {
-    let cx = Ctx { file };
+    let cx = Ctx {
+        file,
+        limits,
+        triangles: std::cell::Cell::new(0),
+    };
     let (width, height) = frame_size(&cx, &sf, limits)?;
     let table = material_table(&cx, &sf, limits)?;
     let light = cx.unit("light.direction", sf.light.direction, "light direction")?;
@@ -286,6 +321,7 @@ pub(crate) fn build(
         &mut warnings,
     )?;
 
+    check_spans(&cx, &view.meshes, height)?;
     let light = match &view.camera {
         Some(c) => normalize(c.direction_to_screen(light)).unwrap_or(light),
         None => light,
@@ -306,6 +342,44 @@ pub(crate) fn build(
         counts,
         bounds: view.bounds,
     })
+}
+
+/// The spans the triangles will make (their rows within the frame), refused past the limit
+/// before the setup makes them.
+fn check_spans(cx: &Ctx, meshes: &[ScreenMesh], height: u32) -> Result<(), SceneError> {
+    let spans = span_estimate(meshes, height);
+    let max = cx.limits.max_spans;
+    if spans > max {
+        let triangles: usize = meshes.iter().map(|m| m.triangles.len()).sum();
+        return Err(cx.err(
+            "meshes",
+            format!(
+                "the {triangles} triangles would make about {spans} spans (about {} MiB), more \
+                 than the limit of {max} (raise it with --max-spans)",
+                crate::estimate_bytes(triangles as u64, spans) >> 20
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// An upper bound on the spans of the triangles: the pixel rows each one reaches within the
+/// frame (a row's centre at j + 0.5).
+pub(crate) fn span_estimate(meshes: &[ScreenMesh], height: u32) -> u64 {
+    let mut spans = 0u64;
+    for m in meshes {
+        for t in &m.triangles {
+            let ys = t.map(|i| m.positions[i as usize][1]);
+            let lo = ys.iter().cloned().fold(f64::INFINITY, f64::min);
+            let hi = ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            let j0 = (lo - 0.5).ceil().max(0.0);
+            let j1 = (hi - 0.5).floor().min(f64::from(height) - 1.0);
+            if j1 >= j0 {
+                spans = spans.saturating_add((j1 - j0) as u64 + 1);
+            }
+        }
+    }
+    spans
 }
 
 /// The frame's width and height, each within what the chip's screen coordinates reach.
@@ -425,6 +499,7 @@ fn pending_mesh(
                 "screen_triangles are already in screen space and take no transform",
             ));
         }
+        cx.take_triangles(&base, st.indices.len() as u64)?;
         let mesh = screen_triangles(cx, &base, st, material, width, height, &label, warnings)?;
         return Ok(Pending::Screen(mesh));
     }
@@ -544,14 +619,14 @@ fn world_mesh(
             let r = cx.positive(&f("radius"), d.radius)?;
             let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
             let n = cx.count(&f("rings"), d.rings, 2, 4096)?;
-            limit(cx, base, shapes::uv_sphere_triangles(s, n))?;
+            cx.take_triangles(base, shapes::uv_sphere_triangles(s, n))?;
             shapes::uv_sphere(r, s, n)
         }
         Kind::Icosphere(d) => {
             let f = |s: &str| format!("{base}.icosphere.{s}");
             let r = cx.positive(&f("radius"), d.radius)?;
             let n = cx.count(&f("subdivisions"), d.subdivisions, 0, 8)?;
-            limit(cx, base, shapes::icosphere_triangles(n))?;
+            cx.take_triangles(base, shapes::icosphere_triangles(n))?;
             shapes::icosphere(r, n)
         }
         Kind::Torus(d) => {
@@ -560,7 +635,7 @@ fn world_mesh(
             let small = cx.positive(&f("minor_radius"), d.minor_radius)?;
             let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
             let t = cx.count(&f("sides"), d.sides, 3, 4096)?;
-            limit(cx, base, shapes::torus_triangles(s, t))?;
+            cx.take_triangles(base, shapes::torus_triangles(s, t))?;
             shapes::torus(big, small, s, t)
         }
         Kind::Cylinder(d) => {
@@ -568,7 +643,7 @@ fn world_mesh(
             let r = cx.positive(&f("radius"), d.radius)?;
             let h = cx.positive(&f("height"), d.height)?;
             let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
-            limit(cx, base, shapes::cylinder_triangles(s, d.caps))?;
+            cx.take_triangles(base, shapes::cylinder_triangles(s, d.caps))?;
             shapes::cylinder(r, h, s, d.caps)
         }
         Kind::Plane(d) => {
@@ -577,28 +652,17 @@ fn world_mesh(
             let h = cx.positive(&format!("{}[1]", f("size")), d.size[1])?;
             let nx = cx.count(&format!("{}[0]", f("divisions")), d.divisions[0], 1, 4096)?;
             let ny = cx.count(&format!("{}[1]", f("divisions")), d.divisions[1], 1, 4096)?;
-            limit(cx, base, shapes::plane_triangles(nx, ny))?;
+            cx.take_triangles(base, shapes::plane_triangles(nx, ny))?;
             shapes::plane([w, h], [nx, ny])
         }
         Kind::Obj(d) => {
-            let (m, w) = crate::obj::load(file, &format!("{base}.obj"), base_dir, d)?;
+            let max = cx.limits.max_file_bytes;
+            let (m, w) = crate::obj::load(file, &format!("{base}.obj"), base_dir, d, max)?;
+            cx.take_triangles(base, m.triangles.len() as u64)?;
             warnings.extend(w.into_iter().map(|w| format!("{label}: {w}")));
             m
         }
     })
-}
-
-fn limit(cx: &Ctx, base: &str, n: u64) -> Result<(), SceneError> {
-    if n > MAX_MESH_TRIANGLES {
-        Err(cx.err(
-            base,
-            format!(
-                "would make {n} triangles, more than the limit of {MAX_MESH_TRIANGLES} per mesh"
-            ),
-        ))
-    } else {
-        Ok(())
-    }
 }
 
 fn rotate(v: V3, rad: V3) -> V3 {

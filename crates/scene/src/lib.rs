@@ -39,6 +39,7 @@ mod error;
 mod fit;
 mod format;
 mod jsonpath;
+mod limits;
 pub mod math;
 mod normals;
 mod obj;
@@ -50,6 +51,10 @@ mod stress;
 pub use build::{default_material, max_frame_side, MAX_MESH_TRIANGLES, SCREEN_GUARD_BAND};
 pub use error::SceneError;
 pub use fit::{Bounds, FitCamera};
+pub use limits::{
+    estimate_bytes, Limits, BYTES_PER_SPAN, BYTES_PER_TRIANGLE, DEFAULT_MAX_FILE_BYTES,
+    DEFAULT_MAX_SPANS, DEFAULT_MAX_TRIANGLES,
+};
 use math::{add, normalize};
 pub use span_scene::span_scene;
 pub use stress::stress_scene;
@@ -186,39 +191,6 @@ pub fn halfway(light: [f64; 3]) -> [f64; 3] {
     normalize(add(light, [0.0, 0.0, 1.0])).unwrap_or([0.0, 0.0, 1.0])
 }
 
-/// What a scene is checked against: the chip it is for (its screen coordinates, and the
-/// error budget of its power table for the glossy-material warning).
-#[derive(Debug, Clone)]
-pub struct Limits {
-    /// `frame.coord_bits` of the hw-spec: a frame side is at most `2^coord_bits - 1`.
-    pub coord_bits: u32,
-    spec: std::sync::Arc<shadelsi_spec::Spec>,
-}
-
-impl Limits {
-    /// The limits of `spec`.
-    pub fn from_spec(spec: &shadelsi_spec::Spec) -> Limits {
-        Limits {
-            coord_bits: spec.frame.coord_bits.clamp(1, 31),
-            spec: std::sync::Arc::new(spec.clone()),
-        }
-    }
-    /// The limits of the built-in hw-spec.
-    pub fn builtin() -> Limits {
-        static L: std::sync::OnceLock<Limits> = std::sync::OnceLock::new();
-        L.get_or_init(|| Limits::from_spec(&shadelsi_spec::Spec::builtin()))
-            .clone()
-    }
-    /// The spec these limits are of (for its error budget).
-    pub fn spec(&self) -> &shadelsi_spec::Spec {
-        &self.spec
-    }
-    /// Largest frame side, `2^coord_bits - 1`.
-    pub fn max_side(&self) -> u32 {
-        (1u32 << self.coord_bits) - 1
-    }
-}
-
 /// The scene used when none is named.
 pub const DEFAULT_SCENE: &str = "default";
 
@@ -292,10 +264,13 @@ pub fn load_for(path: &Path, limits: &Limits) -> Result<ScreenScene, SceneError>
 /// [`load_for`], with the triangle counts and bounds.
 pub fn load_full(path: &Path, limits: &Limits) -> Result<Loaded, SceneError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
+    let read_err = |msg: String| SceneError::Read {
         file: file.clone(),
-        source,
-    })?;
+        source: std::io::Error::other(msg),
+    };
+    let bytes = limits::read_regular(path, limits.max_file_bytes).map_err(read_err)?;
+    let text = String::from_utf8(bytes)
+        .map_err(|e| read_err(format!("not UTF-8 text (at byte {})", e.utf8_error().valid_up_to())))?;
     let base = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),

@@ -4,7 +4,7 @@
 use std::io::Cursor;
 use std::path::Path;
 
-use crate::error::{io_message, SceneError};
+use crate::error::SceneError;
 use crate::format::ObjDef;
 use crate::math::{normalize, V3};
 use crate::normals::crease_split;
@@ -17,17 +17,17 @@ pub(crate) fn load(
     field: &str,
     base_dir: &Path,
     def: &ObjDef,
+    max_bytes: u64,
 ) -> Result<(WorldMesh, Vec<String>), SceneError> {
     let path_field = format!("{field}.path");
     let full = base_dir.join(&def.path);
-    let bytes = std::fs::read(&full).map_err(|e| {
+    let bytes = crate::limits::read_regular(&full, max_bytes).map_err(|e| {
         SceneError::field_err(
             file,
             &path_field,
             format!(
-                "cannot read `{}`: {} (looked for `{}`)",
+                "cannot read `{}`: {e} (looked for `{}`)",
                 def.path,
-                io_message(&e),
                 full.display()
             ),
         )
