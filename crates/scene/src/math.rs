@@ -32,7 +32,13 @@ pub fn normalize(a: V3) -> Option<V3> {
     if !(m > 0.0 && m.is_finite()) {
         return None;
     }
-    let a = [a[0] / m, a[1] / m, a[2] / m];
+    // Ordinary vectors are normalised as they always were (bit for bit); only those whose
+    // squared length would overflow or underflow are scaled first.
+    let a = if (1e-150..=1e150).contains(&m) {
+        a
+    } else {
+        [a[0] / m, a[1] / m, a[2] / m]
+    };
     let l = length(a);
     if l > 0.0 && l.is_finite() {
         Some(scale(a, 1.0 / l))
