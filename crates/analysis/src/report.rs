@@ -438,13 +438,9 @@ pub struct Outcome {
     pub files: Vec<String>,
 }
 
+/// The one atomic writer of the project (a temporary beside the file, removed on a signal).
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
-    std::fs::write(&tmp, bytes).map_err(|e| format!("{}: cannot write: {e}", tmp.display()))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        format!("{}: cannot write: {e}", path.display())
-    })
+    shadelsi_outfile::write_bytes(path, bytes).map_err(|e| e.0)
 }
 
 /// Build (or check) the docs under `root`; `exe` is the `shadelsi` binary for the sections
@@ -505,6 +501,30 @@ pub fn run(root: &Path, exe: Option<PathBuf>, o: &Options) -> Result<Outcome, St
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_doc_is_written_through_its_symlink_with_no_temporary_left() {
+        // The report's own writer renamed a temporary over the link (and left it on a
+        // signal); the shared writer writes through to the link's target.
+        let dir = std::env::temp_dir().join(format!("shadelsi-report-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let real = dir.join("real.md");
+        let link = dir.join("results.md");
+        std::fs::write(&real, "old").unwrap();
+        let _ = std::fs::remove_file(&link);
+        std::os::unix::fs::symlink(&real, &link).unwrap();
+        write_atomic(&link, b"new").unwrap();
+        let kept_link = std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink();
+        let text = std::fs::read_to_string(&real).unwrap();
+        let entries = std::fs::read_dir(&dir).unwrap().count();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert!(kept_link, "the link was replaced by a file");
+        assert_eq!(text, "new");
+        assert_eq!(entries, 2, "a temporary file was left");
+    }
 
     #[test]
     fn splice_replaces_only_the_block() {

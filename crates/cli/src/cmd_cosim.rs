@@ -10,7 +10,7 @@
 //! model and of the Verilator build of the RTL on the same command stream, untraced and with
 //! VCD tracing.
 
-use crate::common::{load_scene, SceneLimits, load_spec, parse_method, Failed};
+use crate::common::{load_scene, load_spec, parse_method, Failed, SceneLimits};
 use crate::sim::do_setup;
 use anyhow::{anyhow, bail, Context, Result};
 use serde_json::json;
@@ -266,7 +266,10 @@ fn bench_words(spec: &Spec, a: &Args) -> Result<(String, (u32, u32), Vec<u64>)> 
         let what = format!("scene {}, method {}", scene.name, a.method);
         return Ok((what, (scene.width, scene.height), words));
     }
-    let scene = shadelsi_lab::bench::stress_scene(crate::common::stress_triangles(a.triangles, a.limits.max_triangles)?);
+    let scene = shadelsi_lab::bench::stress_scene(crate::common::stress_triangles(
+        a.triangles,
+        a.limits.max_triangles,
+    )?);
     let s = do_setup(
         spec,
         &scene,

@@ -3,7 +3,9 @@
 //! [`shadelsi_lab::sweep::sweep`] (its doc says what is measured), the plot
 //! [`shadelsi_lab::plot::plot`]; this parses, writes the plot and prints the table.
 
-use crate::common::{load_scene, SceneLimits, load_spec, parse_method, progress, write_atomic, write_png_rgb};
+use crate::common::{
+    load_scene, load_spec, parse_method, progress, write_atomic, write_png_rgb, SceneLimits,
+};
 use anyhow::{anyhow, bail, Result};
 use shadelsi_lab::plot::{plot, PLOT_H, PLOT_W};
 use shadelsi_lab::sweep::{lengths, sweep, Row, SweepSpec};

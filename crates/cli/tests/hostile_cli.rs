@@ -51,14 +51,22 @@ fn repeated_triangle(count: usize) -> String {
 fn a_scene_over_the_triangle_limit_is_refused_before_it_is_built_and_the_flag_raises_it() {
     let dir = tempfile::tempdir().unwrap();
     // Three icospheres of 20 * 4^4 = 5120 triangles each.
-    let meshes = vec![r#"{ "icosphere": { "subdivisions": 4 } }"#; 3].join(",");
+    let meshes = [r#"{ "icosphere": { "subdivisions": 4 } }"#; 3].join(",");
     let scene = format!(
         r#"{{ "width": 64, "height": 48, {LIGHT}, "camera": {{ "perspective": {{ "eye": [0, 0, 6] }} }}, "meshes": [{meshes}] }}"#
     );
     std::fs::write(dir.path().join("ico.json"), scene).unwrap();
     let o = shadelsi(
         dir.path(),
-        &["render", "--scene", "ico.json", "--out", "out.png", "--max-triangles", "10000"],
+        &[
+            "render",
+            "--scene",
+            "ico.json",
+            "--out",
+            "out.png",
+            "--max-triangles",
+            "10000",
+        ],
     );
     refused(
         dir.path(),
@@ -71,7 +79,15 @@ fn a_scene_over_the_triangle_limit_is_refused_before_it_is_built_and_the_flag_ra
     );
     let o = shadelsi(
         dir.path(),
-        &["render", "--scene", "ico.json", "--out", "out.png", "--max-triangles", "15360"],
+        &[
+            "render",
+            "--scene",
+            "ico.json",
+            "--out",
+            "out.png",
+            "--max-triangles",
+            "15360",
+        ],
     );
     assert!(o.status.success(), "{}", text(&o));
     assert!(dir.path().join("out.png").exists());
@@ -97,13 +113,24 @@ fn a_scene_over_the_span_limit_is_refused_and_the_flag_raises_it() {
     );
     let o = shadelsi(
         dir.path(),
-        &["render", "--scene", "rep.json", "--out", "out.png", "--max-spans", "4800"],
+        &[
+            "render",
+            "--scene",
+            "rep.json",
+            "--out",
+            "out.png",
+            "--max-spans",
+            "4800",
+        ],
     );
     assert!(o.status.success(), "{}", text(&o));
     // The default limit refuses a million copies (48M spans, the 6.5 GB scene of the issue).
     std::fs::write(dir.path().join("rep.json"), repeated_triangle(1_000_000)).unwrap();
     std::fs::remove_file(dir.path().join("out.png")).unwrap();
-    let o = shadelsi(dir.path(), &["render", "--scene", "rep.json", "--out", "out.png"]);
+    let o = shadelsi(
+        dir.path(),
+        &["render", "--scene", "rep.json", "--out", "out.png"],
+    );
     refused(
         dir.path(),
         &o,
@@ -124,7 +151,11 @@ fn files_over_the_size_limit_and_devices_are_not_read() {
     refused(
         d,
         &o,
-        &["field `meshes[0].obj.path`", "/dev/zero", "not a regular file"],
+        &[
+            "field `meshes[0].obj.path`",
+            "/dev/zero",
+            "not a regular file",
+        ],
     );
     // An OBJ over the file-size limit (1 MiB here).
     let line = "v 0 0 0\n".repeat((1 << 20) / 8 + 1);
@@ -136,7 +167,15 @@ fn files_over_the_size_limit_and_devices_are_not_read() {
     .unwrap();
     let o = shadelsi(
         d,
-        &["render", "--scene", "big.json", "--out", "out.png", "--max-file-mib", "1"],
+        &[
+            "render",
+            "--scene",
+            "big.json",
+            "--out",
+            "out.png",
+            "--max-file-mib",
+            "1",
+        ],
     );
     refused(
         d,
@@ -151,9 +190,21 @@ fn files_over_the_size_limit_and_devices_are_not_read() {
     std::fs::write(d.join("rep.json"), repeated_triangle(120_000)).unwrap();
     let o = shadelsi(
         d,
-        &["render", "--scene", "rep.json", "--out", "out.png", "--max-file-mib", "1"],
+        &[
+            "render",
+            "--scene",
+            "rep.json",
+            "--out",
+            "out.png",
+            "--max-file-mib",
+            "1",
+        ],
     );
-    refused(d, &o, &["rep.json: cannot read the scene file", "--max-file-mib"]);
+    refused(
+        d,
+        &o,
+        &["rep.json: cannot read the scene file", "--max-file-mib"],
+    );
 }
 
 #[test]
@@ -166,7 +217,10 @@ fn a_camera_written_as_an_array_is_refused_with_the_field() {
         ),
     )
     .unwrap();
-    let o = shadelsi(dir.path(), &["render", "--scene", "arr.json", "--out", "out.png"]);
+    let o = shadelsi(
+        dir.path(),
+        &["render", "--scene", "arr.json", "--out", "out.png"],
+    );
     refused(
         dir.path(),
         &o,
@@ -180,11 +234,28 @@ fn a_camera_written_as_an_array_is_refused_with_the_field() {
 #[test]
 fn an_unknown_method_names_the_flag_it_was_given_to() {
     let dir = tempfile::tempdir().unwrap();
-    let o = shadelsi(dir.path(), &["machband", "--scene", "triangle", "--methods", "gouraud,foo"]);
+    let o = shadelsi(
+        dir.path(),
+        &[
+            "machband",
+            "--scene",
+            "triangle",
+            "--methods",
+            "gouraud,foo",
+        ],
+    );
     refused(dir.path(), &o, &["--methods: unknown method `foo`"]);
     let o = shadelsi(
         dir.path(),
-        &["sweep", "--group", "d", "--bits", "10", "--mode-method", "foo"],
+        &[
+            "sweep",
+            "--group",
+            "d",
+            "--bits",
+            "10",
+            "--mode-method",
+            "foo",
+        ],
     );
     refused(dir.path(), &o, &["--mode-method: unknown method `foo`"]);
     let o = shadelsi(dir.path(), &["render", "--method", "foo"]);
@@ -202,12 +273,25 @@ fn curve_writes_the_format_its_extension_names() {
     assert_eq!(v["angles_deg"], serde_json::json!([10.0, 45.0]));
     let o = shadelsi(d, &["curve", "--angles", "10,45", "--out", "c.png"]);
     assert!(o.status.success(), "{}", text(&o));
-    assert!(std::fs::read(d.join("c.png")).unwrap().starts_with(b"\x89PNG"));
+    assert!(std::fs::read(d.join("c.png"))
+        .unwrap()
+        .starts_with(b"\x89PNG"));
     let o = shadelsi(d, &["curve", "--angles", "10,45", "--out", "c.md"]);
     assert!(o.status.success(), "{}", text(&o));
-    assert!(std::fs::read_to_string(d.join("c.md")).unwrap().contains('|'));
+    assert!(std::fs::read_to_string(d.join("c.md"))
+        .unwrap()
+        .contains('|'));
     let o = shadelsi(d, &["curve", "--out", "c.gif"]);
-    refused(d, &o, &["--out c.gif: cannot write a `.gif` file", ".png", ".json", ".md"]);
+    refused(
+        d,
+        &o,
+        &[
+            "--out c.gif: cannot write a `.gif` file",
+            ".png",
+            ".json",
+            ".md",
+        ],
+    );
     assert!(!d.join("c.gif").exists());
 }
 

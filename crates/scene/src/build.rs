@@ -8,8 +8,8 @@ use crate::camera::{Camera, Projection};
 use crate::error::SceneError;
 use crate::fit::{bounds_of, fit, scene_bounds, Bounds};
 use crate::format::{
-    CameraDef, CylinderDef, FitDef, IcosphereDef, MeshDef, Obj, ObjDef, PlaneDef, ScaleDef, SceneFile,
-    ScreenTrianglesDef, TorusDef, TransformDef, UvSphereDef,
+    CameraDef, CylinderDef, FitDef, IcosphereDef, MeshDef, Obj, ObjDef, PlaneDef, ScaleDef,
+    SceneFile, ScreenTrianglesDef, TorusDef, TransformDef, UvSphereDef,
 };
 use crate::math::{normalize, V3};
 use crate::project::{project_all, Pending};

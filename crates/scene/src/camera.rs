@@ -43,8 +43,7 @@ impl Camera {
                     .to_string(),
             ));
         }
-        let forward =
-            normalize(view).ok_or(("target", "the target is at the eye".to_string()))?;
+        let forward = normalize(view).ok_or(("target", "the target is at the eye".to_string()))?;
         let up_n = normalize(up).ok_or(("up", "zero-length up vector".to_string()))?;
         let side = cross(forward, up_n);
         if length(side) < 1e-9 {

@@ -269,8 +269,12 @@ pub fn load_full(path: &Path, limits: &Limits) -> Result<Loaded, SceneError> {
         source: std::io::Error::other(msg),
     };
     let bytes = limits::read_regular(path, limits.max_file_bytes).map_err(read_err)?;
-    let text = String::from_utf8(bytes)
-        .map_err(|e| read_err(format!("not UTF-8 text (at byte {})", e.utf8_error().valid_up_to())))?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        read_err(format!(
+            "not UTF-8 text (at byte {})",
+            e.utf8_error().valid_up_to()
+        ))
+    })?;
     let base = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),

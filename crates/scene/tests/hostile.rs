@@ -20,7 +20,9 @@ fn scene(members: &str) -> String {
 }
 
 fn screen(mesh: &str) -> String {
-    scene(&format!("{LIGHT}, \"meshes\": [ {{ \"screen_triangles\": {mesh} }} ]"))
+    scene(&format!(
+        "{LIGHT}, \"meshes\": [ {{ \"screen_triangles\": {mesh} }} ]"
+    ))
 }
 
 /// The error is a format error at a line and column, naming `field`, saying `expected`.
@@ -53,7 +55,9 @@ fn nested_objects_written_as_positional_arrays_are_refused_with_the_field() {
             "a light object",
         ),
         (
-            scene(&format!(r#"{LIGHT}, "material": [0.1, 0.7, 0.4, 20], {ico}"#)),
+            scene(&format!(
+                r#"{LIGHT}, "material": [0.1, 0.7, 0.4, 20], {ico}"#
+            )),
             "material",
             "a material object",
         ),
@@ -72,7 +76,9 @@ fn nested_objects_written_as_positional_arrays_are_refused_with_the_field() {
             "a transform object",
         ),
         (
-            scene(&format!(r#"{LIGHT}, "meshes": [ {{ "icosphere": [1, 2] }} ]"#)),
+            scene(&format!(
+                r#"{LIGHT}, "meshes": [ {{ "icosphere": [1, 2] }} ]"#
+            )),
             "meshes[0].icosphere",
             "an icosphere object",
         ),
@@ -113,7 +119,8 @@ fn a_camera_with_no_kind_or_two_kinds_names_the_field_and_the_kinds() {
         assert_eq!(e.field(), Some("camera"), "{e}");
         let s = e.to_string();
         assert!(
-            s.contains("exactly one of `orthographic`, `perspective` or `fit`") && s.contains(found),
+            s.contains("exactly one of `orthographic`, `perspective` or `fit`")
+                && s.contains(found),
             "{s}"
         );
     }
@@ -124,7 +131,11 @@ fn a_vector_of_four_numbers_names_the_field_and_the_length() {
     let e = err(&scene(
         r#""light": { "direction": [0, 0, 1, 1] }, "meshes": []"#,
     ));
-    assert_format(&e, "light.direction", "invalid length 4, expected an array of 3 numbers");
+    assert_format(
+        &e,
+        "light.direction",
+        "invalid length 4, expected an array of 3 numbers",
+    );
     let e = err(&screen(
         r#"{ "positions": [[4, 3, 0.5, 1], [60, 10, 0.5], [20, 44, 0.5]],
     "normals": [[0, 0, 1], [0, 0, 1], [0, 0, 1]], "indices": [[0, 1, 2]] }"#,
@@ -142,7 +153,11 @@ fn minus_zero_is_the_number_zero_and_a_fraction_is_not_a_whole_number() {
         "{{ \"width\": -0, \"height\": 48, {LIGHT}, \"meshes\": [] }}"
     ));
     assert_eq!(e.field(), Some("width"), "{e}");
-    assert!(e.to_string().contains("0 is out of range: must be 1..=4095"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("0 is out of range: must be 1..=4095"),
+        "{e}"
+    );
     let e = err(&format!(
         "{{ \"width\": 6.5, \"height\": 48, {LIGHT}, \"meshes\": [] }}"
     ));
@@ -205,7 +220,9 @@ fn an_eye_far_away_is_not_at_the_target() {
     )
     .unwrap_or_else(|e| panic!("{e}"));
     assert!(
-        s.warnings.iter().any(|w| w.contains("beyond the far plane")),
+        s.warnings
+            .iter()
+            .any(|w| w.contains("beyond the far plane")),
         "{:?}",
         s.warnings
     );
@@ -231,7 +248,10 @@ fn a_screen_triangle_beyond_the_guard_band_is_refused_with_the_reason() {
         "{e}"
     );
     let s = e.to_string();
-    assert!(s.contains("-1e154 is too far outside the 64x48 frame"), "{s}");
+    assert!(
+        s.contains("-1e154 is too far outside the 64x48 frame"),
+        "{s}"
+    );
     assert!(s.contains("16777216 pixels"), "{s}");
     // Within the band, a triangle as large covers every pixel.
     let s = parse(
