@@ -37,6 +37,11 @@ fn glossy_warning(spec: &shadelsi_spec::Spec, label: &str, m: &Material) -> Opti
     })
 }
 
+/// Largest segment, ring, side and division count of a procedural mesh.
+const MAX_COUNT: u32 = 4096;
+/// Most subdivisions of an icosphere.
+const MAX_SUBDIVISIONS: u32 = 8;
+
 /// Most triangles one procedural mesh may have.
 pub const MAX_MESH_TRIANGLES: u64 = 1 << 22;
 
@@ -72,6 +77,12 @@ impl Ctx<'_> {
             ));
         }
         let total = self.triangles.get().saturating_add(n);
+        self.within_triangle_limit(base, total)?;
+        self.triangles.set(total);
+        Ok(())
+    }
+
+    fn within_triangle_limit(&self, base: &str, total: u64) -> Result<(), SceneError> {
         let max = self.limits.max_triangles;
         if total > max {
             return Err(self.err(
@@ -83,7 +94,17 @@ impl Ctx<'_> {
                 ),
             ));
         }
-        self.triangles.set(total);
+        Ok(())
+    }
+
+    /// Refuse, before any mesh is made, a scene whose procedural meshes alone pass the
+    /// triangle limit (their counts are in the file), naming the mesh where the total does.
+    fn procedural_total(&self, defs: &[Obj<MeshDef>]) -> Result<(), SceneError> {
+        let mut total = 0u64;
+        for (i, d) in defs.iter().enumerate() {
+            total = total.saturating_add(procedural_triangles(d));
+            self.within_triangle_limit(&format!("meshes[{i}]"), total)?;
+        }
         Ok(())
     }
 
@@ -248,6 +269,29 @@ enum Kind<'a> {
     Plane(&'a PlaneDef),
     Obj(&'a ObjDef),
     Screen(&'a ScreenTrianglesDef),
+}
+
+/// A lower bound on a mesh's triangles from its counts alone (counts out of range are
+/// clamped into it; their own check names them later): 0 for OBJ and screen meshes.
+fn procedural_triangles(m: &MeshDef) -> u64 {
+    const MAX: u32 = MAX_COUNT;
+    let mut n = 0;
+    if let Some(d) = m.uv_sphere.as_deref() {
+        n += shapes::uv_sphere_triangles(d.segments.clamp(3, MAX), d.rings.clamp(2, MAX));
+    }
+    if let Some(d) = m.icosphere.as_deref() {
+        n += shapes::icosphere_triangles(d.subdivisions.min(MAX_SUBDIVISIONS));
+    }
+    if let Some(d) = m.torus.as_deref() {
+        n += shapes::torus_triangles(d.segments.clamp(3, MAX), d.sides.clamp(3, MAX));
+    }
+    if let Some(d) = m.cylinder.as_deref() {
+        n += shapes::cylinder_triangles(d.segments.clamp(3, MAX), d.caps);
+    }
+    if let Some(d) = m.plane.as_deref() {
+        n += shapes::plane_triangles(d.divisions[0].clamp(1, MAX), d.divisions[1].clamp(1, MAX));
+    }
+    n
 }
 
 /// The kinds present in a mesh definition, with their field names.
@@ -456,6 +500,7 @@ fn gather_meshes(
     if defs.is_empty() {
         warnings.push("the scene has no meshes".to_string());
     }
+    cx.procedural_total(defs)?;
     for (i, def) in defs.iter().enumerate() {
         let p = pending_mesh(cx, i, def, by_name, frame, base_dir, warnings)?;
         if let Pending::Screen(mesh) = &p {
@@ -617,15 +662,15 @@ fn world_mesh(
         Kind::UvSphere(d) => {
             let f = |s: &str| format!("{base}.uv_sphere.{s}");
             let r = cx.positive(&f("radius"), d.radius)?;
-            let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
-            let n = cx.count(&f("rings"), d.rings, 2, 4096)?;
+            let s = cx.count(&f("segments"), d.segments, 3, MAX_COUNT)?;
+            let n = cx.count(&f("rings"), d.rings, 2, MAX_COUNT)?;
             cx.take_triangles(base, shapes::uv_sphere_triangles(s, n))?;
             shapes::uv_sphere(r, s, n)
         }
         Kind::Icosphere(d) => {
             let f = |s: &str| format!("{base}.icosphere.{s}");
             let r = cx.positive(&f("radius"), d.radius)?;
-            let n = cx.count(&f("subdivisions"), d.subdivisions, 0, 8)?;
+            let n = cx.count(&f("subdivisions"), d.subdivisions, 0, MAX_SUBDIVISIONS)?;
             cx.take_triangles(base, shapes::icosphere_triangles(n))?;
             shapes::icosphere(r, n)
         }
@@ -633,8 +678,8 @@ fn world_mesh(
             let f = |s: &str| format!("{base}.torus.{s}");
             let big = cx.positive(&f("major_radius"), d.major_radius)?;
             let small = cx.positive(&f("minor_radius"), d.minor_radius)?;
-            let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
-            let t = cx.count(&f("sides"), d.sides, 3, 4096)?;
+            let s = cx.count(&f("segments"), d.segments, 3, MAX_COUNT)?;
+            let t = cx.count(&f("sides"), d.sides, 3, MAX_COUNT)?;
             cx.take_triangles(base, shapes::torus_triangles(s, t))?;
             shapes::torus(big, small, s, t)
         }
@@ -642,7 +687,7 @@ fn world_mesh(
             let f = |s: &str| format!("{base}.cylinder.{s}");
             let r = cx.positive(&f("radius"), d.radius)?;
             let h = cx.positive(&f("height"), d.height)?;
-            let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
+            let s = cx.count(&f("segments"), d.segments, 3, MAX_COUNT)?;
             cx.take_triangles(base, shapes::cylinder_triangles(s, d.caps))?;
             shapes::cylinder(r, h, s, d.caps)
         }
@@ -650,8 +695,18 @@ fn world_mesh(
             let f = |s: &str| format!("{base}.plane.{s}");
             let w = cx.positive(&format!("{}[0]", f("size")), d.size[0])?;
             let h = cx.positive(&format!("{}[1]", f("size")), d.size[1])?;
-            let nx = cx.count(&format!("{}[0]", f("divisions")), d.divisions[0], 1, 4096)?;
-            let ny = cx.count(&format!("{}[1]", f("divisions")), d.divisions[1], 1, 4096)?;
+            let nx = cx.count(
+                &format!("{}[0]", f("divisions")),
+                d.divisions[0],
+                1,
+                MAX_COUNT,
+            )?;
+            let ny = cx.count(
+                &format!("{}[1]", f("divisions")),
+                d.divisions[1],
+                1,
+                MAX_COUNT,
+            )?;
             cx.take_triangles(base, shapes::plane_triangles(nx, ny))?;
             shapes::plane([w, h], [nx, ny])
         }

@@ -22,7 +22,9 @@
 //! The frame size is checked against the chip it is for: the `_for` functions ([`load_for`],
 //! [`parse_for`], [`resolve_for`], [`builtin_for`]) take the [`Limits`] of the spec in use
 //! (`Limits::from_spec`); [`load`], [`parse`], [`resolve`] and [`builtin`] are the same for
-//! the built-in hw-spec.
+//! the built-in hw-spec. [`Limits`] also holds the resource limits (triangles, spans, file
+//! size; only regular files are read): a scene is estimated before anything large is made and
+//! refused past them, naming the figure (docs/scene-format.md, Resource limits).
 //!
 //! This crate must not depend on the raster, setup, hw, reference, trace or CLI crates; it
 //! reads the spec it is given through [`Limits`] (the frame limit, the power table's error

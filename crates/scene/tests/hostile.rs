@@ -265,3 +265,25 @@ fn a_screen_triangle_beyond_the_guard_band_is_refused_with_the_reason() {
     .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(s.triangle_count(), 1);
 }
+
+#[test]
+fn procedural_meshes_past_the_triangle_limit_are_refused_before_any_mesh_is_made() {
+    // meshes[0] would fail when made (no such OBJ); the icospheres' counts alone pass the
+    // limit at meshes[2], which is reported first: nothing was built.
+    let ico = r#"{ "icosphere": { "subdivisions": 8 } }"#;
+    let text = scene(&format!(
+        r#"{LIGHT}, "meshes": [ {{ "obj": {{ "path": "missing.obj" }} }}, {ico}, {ico}, {ico} ]"#
+    ));
+    let mut limits = shadelsi_scene::Limits::builtin();
+    limits.max_triangles = 2_000_000;
+    let e = shadelsi_scene::parse_for(&text, "x.json", Path::new("."), &limits)
+        .expect_err("2 x 1310720 > 2000000");
+    assert_eq!(e.field(), Some("meshes[2]"), "{e}");
+    assert!(
+        e.to_string().contains(
+            "would bring the scene to 2621440 triangles (about 320 MiB), more than the limit of \
+             2000000 (raise it with --max-triangles)"
+        ),
+        "{e}"
+    );
+}
