@@ -8,8 +8,8 @@ use crate::camera::{Camera, Projection};
 use crate::error::SceneError;
 use crate::fit::{bounds_of, fit, scene_bounds, Bounds};
 use crate::format::{
-    CameraDef, CylinderDef, FitDef, IcosphereDef, MeshDef, ObjDef, PlaneDef, ScaleDef, SceneFile,
-    ScreenTrianglesDef, TorusDef, TransformDef, UvSphereDef,
+    CameraDef, CylinderDef, FitDef, IcosphereDef, MeshDef, Obj, ObjDef, PlaneDef, ScaleDef,
+    SceneFile, ScreenTrianglesDef, TorusDef, TransformDef, UvSphereDef,
 };
 use crate::math::{normalize, V3};
 use crate::project::{project_all, Pending};
@@ -37,6 +37,11 @@ fn glossy_warning(spec: &shadelsi_spec::Spec, label: &str, m: &Material) -> Opti
     })
 }
 
+/// Largest segment, ring, side and division count of a procedural mesh.
+const MAX_COUNT: u32 = 4096;
+/// Most subdivisions of an icosphere.
+const MAX_SUBDIVISIONS: u32 = 8;
+
 /// Most triangles one procedural mesh may have.
 pub const MAX_MESH_TRIANGLES: u64 = 1 << 22;
 
@@ -53,9 +58,56 @@ pub fn default_material() -> Material {
 
 struct Ctx<'a> {
     file: &'a str,
+    limits: &'a crate::Limits,
+    /// Triangles of the meshes taken so far, against `limits.max_triangles`.
+    triangles: std::cell::Cell<u64>,
 }
 
 impl Ctx<'_> {
+    /// Count `n` more triangles for mesh `base`, before they are made: refused past the
+    /// per-mesh limit or the scene's limit.
+    fn take_triangles(&self, base: &str, n: u64) -> Result<(), SceneError> {
+        if n > MAX_MESH_TRIANGLES {
+            return Err(self.err(
+                base,
+                format!(
+                    "would make {n} triangles, more than the limit of {MAX_MESH_TRIANGLES} per \
+                     mesh"
+                ),
+            ));
+        }
+        let total = self.triangles.get().saturating_add(n);
+        self.within_triangle_limit(base, total)?;
+        self.triangles.set(total);
+        Ok(())
+    }
+
+    fn within_triangle_limit(&self, base: &str, total: u64) -> Result<(), SceneError> {
+        let max = self.limits.max_triangles;
+        if total > max {
+            return Err(self.err(
+                base,
+                format!(
+                    "would bring the scene to {total} triangles (about {} MiB), more than the \
+                     limit of {max} (raise it with --max-triangles)",
+                    crate::estimate_bytes(total, 0) >> 20
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Refuse, before any mesh is made, a scene whose procedural meshes alone pass the
+    /// triangle limit (their counts are in the file), naming the mesh where the total does.
+    fn procedural_total(&self, defs: &[Obj<MeshDef>]) -> Result<(), SceneError> {
+        let mut total = 0u64;
+        for (i, d) in defs.iter().enumerate() {
+            total = total.saturating_add(procedural_triangles(d));
+            self.within_triangle_limit(&format!("meshes[{i}]"), total)?;
+        }
+        Ok(())
+    }
+
     fn err(&self, field: impl Into<String>, message: impl std::fmt::Display) -> SceneError {
         SceneError::field_err(self.file, field, message)
     }
@@ -127,14 +179,12 @@ impl Ctx<'_> {
 
     fn camera(
         &self,
-        def: &Option<CameraDef>,
+        def: Option<CameraDef>,
         bounds: Option<&Bounds>,
         width: u32,
         height: u32,
     ) -> Result<Camera, SceneError> {
-        let mut def = def
-            .clone()
-            .unwrap_or_else(|| CameraDef::Perspective(Default::default()));
+        let mut def = def.unwrap_or_else(|| CameraDef::Perspective(Default::default()));
         let fitted = matches!(def, CameraDef::Fit(_));
         if let CameraDef::Fit(fd) = &def {
             let f = |s: &str| format!("camera.fit{}{s}", if s.is_empty() { "" } else { "." });
@@ -221,28 +271,51 @@ enum Kind<'a> {
     Screen(&'a ScreenTrianglesDef),
 }
 
+/// A lower bound on a mesh's triangles from its counts alone (counts out of range are
+/// clamped into it; their own check names them later): 0 for OBJ and screen meshes.
+fn procedural_triangles(m: &MeshDef) -> u64 {
+    const MAX: u32 = MAX_COUNT;
+    let mut n = 0;
+    if let Some(d) = m.uv_sphere.as_deref() {
+        n += shapes::uv_sphere_triangles(d.segments.clamp(3, MAX), d.rings.clamp(2, MAX));
+    }
+    if let Some(d) = m.icosphere.as_deref() {
+        n += shapes::icosphere_triangles(d.subdivisions.min(MAX_SUBDIVISIONS));
+    }
+    if let Some(d) = m.torus.as_deref() {
+        n += shapes::torus_triangles(d.segments.clamp(3, MAX), d.sides.clamp(3, MAX));
+    }
+    if let Some(d) = m.cylinder.as_deref() {
+        n += shapes::cylinder_triangles(d.segments.clamp(3, MAX), d.caps);
+    }
+    if let Some(d) = m.plane.as_deref() {
+        n += shapes::plane_triangles(d.divisions[0].clamp(1, MAX), d.divisions[1].clamp(1, MAX));
+    }
+    n
+}
+
 /// The kinds present in a mesh definition, with their field names.
 fn kinds(m: &MeshDef) -> Vec<(&'static str, Kind<'_>)> {
     let mut v = Vec::new();
-    if let Some(d) = &m.uv_sphere {
+    if let Some(d) = m.uv_sphere.as_deref() {
         v.push(("uv_sphere", Kind::UvSphere(d)));
     }
-    if let Some(d) = &m.icosphere {
+    if let Some(d) = m.icosphere.as_deref() {
         v.push(("icosphere", Kind::Icosphere(d)));
     }
-    if let Some(d) = &m.torus {
+    if let Some(d) = m.torus.as_deref() {
         v.push(("torus", Kind::Torus(d)));
     }
-    if let Some(d) = &m.cylinder {
+    if let Some(d) = m.cylinder.as_deref() {
         v.push(("cylinder", Kind::Cylinder(d)));
     }
-    if let Some(d) = &m.plane {
+    if let Some(d) = m.plane.as_deref() {
         v.push(("plane", Kind::Plane(d)));
     }
-    if let Some(d) = &m.obj {
+    if let Some(d) = m.obj.as_deref() {
         v.push(("obj", Kind::Obj(d)));
     }
-    if let Some(d) = &m.screen_triangles {
+    if let Some(d) = m.screen_triangles.as_deref() {
         v.push(("screen_triangles", Kind::Screen(d)));
     }
     v
@@ -260,10 +333,18 @@ pub(crate) fn build(
     default_name: &str,
     limits: &crate::Limits,
 ) -> Result<Loaded, SceneError> {
-    let cx = Ctx { file };
+    let cx = Ctx {
+        file,
+        limits,
+        triangles: std::cell::Cell::new(0),
+    };
     let (width, height) = frame_size(&cx, &sf, limits)?;
     let table = material_table(&cx, &sf, limits)?;
     let light = cx.unit("light.direction", sf.light.direction, "light direction")?;
+    let camera = match &sf.camera {
+        Some(c) => Some(c.kind().map_err(|m| cx.err("camera", m))?),
+        None => None,
+    };
 
     let mut warnings = table.gloss_warnings;
     let (pending, mut counts) = gather_meshes(
@@ -277,12 +358,14 @@ pub(crate) fn build(
     let view = project_scene(
         &cx,
         &sf,
+        camera,
         pending,
         (width, height),
         &mut counts,
         &mut warnings,
     )?;
 
+    check_spans(&cx, &view.meshes, height)?;
     let light = match &view.camera {
         Some(c) => normalize(c.direction_to_screen(light)).unwrap_or(light),
         None => light,
@@ -303,6 +386,44 @@ pub(crate) fn build(
         counts,
         bounds: view.bounds,
     })
+}
+
+/// The spans the triangles will make (their rows within the frame), refused past the limit
+/// before the setup makes them.
+fn check_spans(cx: &Ctx, meshes: &[ScreenMesh], height: u32) -> Result<(), SceneError> {
+    let spans = span_estimate(meshes, height);
+    let max = cx.limits.max_spans;
+    if spans > max {
+        let triangles: usize = meshes.iter().map(|m| m.triangles.len()).sum();
+        return Err(cx.err(
+            "meshes",
+            format!(
+                "the {triangles} triangles would make about {spans} spans (about {} MiB), more \
+                 than the limit of {max} (raise it with --max-spans)",
+                crate::estimate_bytes(triangles as u64, spans) >> 20
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// An upper bound on the spans of the triangles: the pixel rows each one reaches within the
+/// frame (a row's centre at j + 0.5).
+pub(crate) fn span_estimate(meshes: &[ScreenMesh], height: u32) -> u64 {
+    let mut spans = 0u64;
+    for m in meshes {
+        for t in &m.triangles {
+            let ys = t.map(|i| m.positions[i as usize][1]);
+            let lo = ys.iter().cloned().fold(f64::INFINITY, f64::min);
+            let hi = ys.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            let j0 = (lo - 0.5).ceil().max(0.0);
+            let j1 = (hi - 0.5).floor().min(f64::from(height) - 1.0);
+            if j1 >= j0 {
+                spans = spans.saturating_add((j1 - j0) as u64 + 1);
+            }
+        }
+    }
+    spans
 }
 
 /// The frame's width and height, each within what the chip's screen coordinates reach.
@@ -341,7 +462,7 @@ fn material_table(
     match &sf.material {
         Some(m) => {
             cx.material("material", m)?;
-            materials.push(m.clone());
+            materials.push(m.0.clone());
         }
         None => materials.push(default_material()),
     }
@@ -349,7 +470,7 @@ fn material_table(
     for (name, m) in &sf.materials {
         cx.material(&format!("materials.{name}"), m)?;
         by_name.insert(name.clone(), materials.len());
-        materials.push(m.clone());
+        materials.push(m.0.clone());
     }
     let labels = std::iter::once("material".to_string())
         .chain(sf.materials.keys().map(|n| format!("materials.{n}")));
@@ -375,7 +496,7 @@ fn material_table(
 /// world space awaiting the camera. Screen meshes are counted here (all read, all drawn).
 fn gather_meshes(
     cx: &Ctx,
-    defs: &[MeshDef],
+    defs: &[Obj<MeshDef>],
     by_name: &BTreeMap<String, usize>,
     frame: (u32, u32),
     base_dir: &Path,
@@ -386,6 +507,7 @@ fn gather_meshes(
     if defs.is_empty() {
         warnings.push("the scene has no meshes".to_string());
     }
+    cx.procedural_total(defs)?;
     for (i, def) in defs.iter().enumerate() {
         let p = pending_mesh(cx, i, def, by_name, frame, base_dir, warnings)?;
         if let Pending::Screen(mesh) = &p {
@@ -429,6 +551,7 @@ fn pending_mesh(
                 "screen_triangles are already in screen space and take no transform",
             ));
         }
+        cx.take_triangles(&base, st.indices.len() as u64)?;
         let mesh = screen_triangles(cx, &base, st, material, width, height, &label, warnings)?;
         return Ok(Pending::Screen(mesh));
     }
@@ -494,6 +617,7 @@ struct View {
 fn project_scene(
     cx: &Ctx,
     sf: &SceneFile,
+    camera_def: Option<CameraDef>,
     pending: Vec<Pending>,
     (width, height): (u32, u32),
     counts: &mut TriangleCounts,
@@ -502,14 +626,14 @@ fn project_scene(
     // Light and normals are in world space when a camera is involved.
     let world = sf.camera.is_some() || sf.meshes.iter().any(|m| m.screen_triangles.is_none());
     let all = bounds_of(pending.iter().filter_map(Pending::world));
-    let camera = if world {
-        Some(cx.camera(&sf.camera, all.as_ref(), width, height)?)
-    } else {
-        None
-    };
-    let fit_def = match &sf.camera {
+    let fit_def = match &camera_def {
         Some(CameraDef::Fit(f)) => f.clone(),
         _ => FitDef::default(),
+    };
+    let camera = if world {
+        Some(cx.camera(camera_def, all.as_ref(), width, height)?)
+    } else {
+        None
     };
     let bounds = scene_bounds(&pending, all, &fit_def, width, height);
     let mut notes = Vec::new();
@@ -545,63 +669,62 @@ fn world_mesh(
         Kind::UvSphere(d) => {
             let f = |s: &str| format!("{base}.uv_sphere.{s}");
             let r = cx.positive(&f("radius"), d.radius)?;
-            let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
-            let n = cx.count(&f("rings"), d.rings, 2, 4096)?;
-            limit(cx, base, shapes::uv_sphere_triangles(s, n))?;
+            let s = cx.count(&f("segments"), d.segments, 3, MAX_COUNT)?;
+            let n = cx.count(&f("rings"), d.rings, 2, MAX_COUNT)?;
+            cx.take_triangles(base, shapes::uv_sphere_triangles(s, n))?;
             shapes::uv_sphere(r, s, n)
         }
         Kind::Icosphere(d) => {
             let f = |s: &str| format!("{base}.icosphere.{s}");
             let r = cx.positive(&f("radius"), d.radius)?;
-            let n = cx.count(&f("subdivisions"), d.subdivisions, 0, 8)?;
-            limit(cx, base, shapes::icosphere_triangles(n))?;
+            let n = cx.count(&f("subdivisions"), d.subdivisions, 0, MAX_SUBDIVISIONS)?;
+            cx.take_triangles(base, shapes::icosphere_triangles(n))?;
             shapes::icosphere(r, n)
         }
         Kind::Torus(d) => {
             let f = |s: &str| format!("{base}.torus.{s}");
             let big = cx.positive(&f("major_radius"), d.major_radius)?;
             let small = cx.positive(&f("minor_radius"), d.minor_radius)?;
-            let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
-            let t = cx.count(&f("sides"), d.sides, 3, 4096)?;
-            limit(cx, base, shapes::torus_triangles(s, t))?;
+            let s = cx.count(&f("segments"), d.segments, 3, MAX_COUNT)?;
+            let t = cx.count(&f("sides"), d.sides, 3, MAX_COUNT)?;
+            cx.take_triangles(base, shapes::torus_triangles(s, t))?;
             shapes::torus(big, small, s, t)
         }
         Kind::Cylinder(d) => {
             let f = |s: &str| format!("{base}.cylinder.{s}");
             let r = cx.positive(&f("radius"), d.radius)?;
             let h = cx.positive(&f("height"), d.height)?;
-            let s = cx.count(&f("segments"), d.segments, 3, 4096)?;
-            limit(cx, base, shapes::cylinder_triangles(s, d.caps))?;
+            let s = cx.count(&f("segments"), d.segments, 3, MAX_COUNT)?;
+            cx.take_triangles(base, shapes::cylinder_triangles(s, d.caps))?;
             shapes::cylinder(r, h, s, d.caps)
         }
         Kind::Plane(d) => {
             let f = |s: &str| format!("{base}.plane.{s}");
             let w = cx.positive(&format!("{}[0]", f("size")), d.size[0])?;
             let h = cx.positive(&format!("{}[1]", f("size")), d.size[1])?;
-            let nx = cx.count(&format!("{}[0]", f("divisions")), d.divisions[0], 1, 4096)?;
-            let ny = cx.count(&format!("{}[1]", f("divisions")), d.divisions[1], 1, 4096)?;
-            limit(cx, base, shapes::plane_triangles(nx, ny))?;
+            let nx = cx.count(
+                &format!("{}[0]", f("divisions")),
+                d.divisions[0],
+                1,
+                MAX_COUNT,
+            )?;
+            let ny = cx.count(
+                &format!("{}[1]", f("divisions")),
+                d.divisions[1],
+                1,
+                MAX_COUNT,
+            )?;
+            cx.take_triangles(base, shapes::plane_triangles(nx, ny))?;
             shapes::plane([w, h], [nx, ny])
         }
         Kind::Obj(d) => {
-            let (m, w) = crate::obj::load(file, &format!("{base}.obj"), base_dir, d)?;
+            let max = cx.limits.max_file_bytes;
+            let (m, w) = crate::obj::load(file, &format!("{base}.obj"), base_dir, d, max)?;
+            cx.take_triangles(base, m.triangles.len() as u64)?;
             warnings.extend(w.into_iter().map(|w| format!("{label}: {w}")));
             m
         }
     })
-}
-
-fn limit(cx: &Ctx, base: &str, n: u64) -> Result<(), SceneError> {
-    if n > MAX_MESH_TRIANGLES {
-        Err(cx.err(
-            base,
-            format!(
-                "would make {n} triangles, more than the limit of {MAX_MESH_TRIANGLES} per mesh"
-            ),
-        ))
-    } else {
-        Ok(())
-    }
 }
 
 fn rotate(v: V3, rad: V3) -> V3 {
@@ -661,92 +784,10 @@ fn transform(cx: &Ctx, base: &str, m: &mut WorldMesh, t: &TransformDef) -> Resul
     Ok(())
 }
 
-/// Signed doubled area in screen coordinates (y down): negative for a triangle that appears
-/// counter-clockwise on the screen, which is how a front face (counter-clockwise seen from
-/// outside) appears.
-pub(crate) fn screen_area2(a: V3, b: V3, c: V3) -> f64 {
-    (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-}
-
-pub(crate) fn inside_frame(p: V3, width: u32, height: u32) -> bool {
-    p[0] >= 0.0 && p[0] <= width as f64 && p[1] >= 0.0 && p[1] <= height as f64
-}
-
-#[allow(clippy::too_many_arguments)]
-fn screen_triangles(
-    cx: &Ctx,
-    base: &str,
-    st: &ScreenTrianglesDef,
-    material: usize,
-    width: u32,
-    height: u32,
-    label: &str,
-    warnings: &mut Vec<String>,
-) -> Result<ScreenMesh, SceneError> {
-    let f = format!("{base}.screen_triangles");
-    let mut positions = Vec::with_capacity(st.positions.len());
-    for (k, &p) in st.positions.iter().enumerate() {
-        let pf = format!("{f}.positions[{k}]");
-        cx.vector(&pf, p)?;
-        if !(0.0..=1.0).contains(&p[2]) {
-            return Err(cx.err(
-                format!("{pf}[2]"),
-                format!("depth {} is outside [0, 1] (1 is nearest)", p[2]),
-            ));
-        }
-        positions.push(p);
-    }
-    if st.normals.len() != st.positions.len() {
-        return Err(cx.err(
-            format!("{f}.normals"),
-            format!(
-                "{} normals for {} positions (one normal per position)",
-                st.normals.len(),
-                st.positions.len()
-            ),
-        ));
-    }
-    let mut normals = Vec::with_capacity(st.normals.len());
-    for (k, &n) in st.normals.iter().enumerate() {
-        normals.push(cx.unit(&format!("{f}.normals[{k}]"), n, "normal")?);
-    }
-    let nv = positions.len();
-    let (mut zero, mut outside) = (0usize, 0usize);
-    for (t, tri) in st.indices.iter().enumerate() {
-        for (k, &i) in tri.iter().enumerate() {
-            if i as usize >= nv {
-                return Err(cx.err(
-                    format!("{f}.indices[{t}][{k}]"),
-                    format!("vertex index {i} out of range ({nv} vertices)"),
-                ));
-            }
-        }
-        let [a, b, c] = tri.map(|i| positions[i as usize]);
-        if screen_area2(a, b, c) == 0.0 {
-            zero += 1;
-        }
-        if ![a, b, c].iter().all(|&p| inside_frame(p, width, height)) {
-            outside += 1;
-        }
-    }
-    if zero > 0 {
-        warnings.push(format!(
-            "{label}: {zero} triangles have zero area (they cover no pixel)"
-        ));
-    }
-    if outside > 0 {
-        warnings.push(format!(
-            "{label}: {outside} triangles reach outside the {width}x{height} frame (the \
-             rasteriser clips them)"
-        ));
-    }
-    Ok(ScreenMesh {
-        positions,
-        normals,
-        triangles: st.indices.clone(),
-        material,
-    })
-}
+mod screen;
+use screen::screen_triangles;
+pub use screen::SCREEN_GUARD_BAND;
+pub(crate) use screen::{inside_frame, screen_area2};
 
 #[cfg(test)]
 mod tests;
