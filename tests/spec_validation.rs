@@ -199,11 +199,16 @@ fn the_mode_contract_names_its_field() {
     .unwrap();
 }
 
-/// The spec's method table is the setup's.
+/// The spec's method table is the setup's. kai-adaptive is not in it: no mode lists it, since
+/// it picks among all the spec's modes per triangle (and loads tables as kai-cubic does).
 #[test]
 fn the_spec_knows_the_setups_methods() {
-    assert_eq!(METHODS.len(), Method::ALL.len());
-    for (need, m) in METHODS.iter().zip(Method::ALL) {
+    let listed: Vec<Method> = Method::ALL
+        .into_iter()
+        .filter(|m| !matches!(m, Method::KaiAdaptive(_)))
+        .collect();
+    assert_eq!(METHODS.len(), listed.len());
+    for (need, m) in METHODS.iter().zip(listed) {
         assert_eq!(need.name, m.name());
         assert_eq!(need.degree, m.degree(), "{m}");
         assert_eq!(need.specular, m != Method::Gouraud, "{m}");
