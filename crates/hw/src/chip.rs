@@ -2,7 +2,7 @@
 //! its state ([`ChipState`]), with the host's view of both.
 
 use crate::array::{compile_modes, CMode};
-use crate::decoder::{op_kinds, Field, Op, Schedules};
+use crate::decoder::{dense_buffer_words, op_kinds, DenseValue, Field, Op, Schedules};
 use crate::signals::{self, Signal};
 use crate::state::{ChipState, Counters, Status};
 use crate::NREGS;
@@ -46,7 +46,10 @@ pub struct Chip {
     /// `tri_at` give each one's range.
     pub(crate) sched: Vec<Field>,
     pub(crate) span_at: [(u16, u16); MAX_MODES],
+    pub(crate) span_next_at: [(u16, u16); MAX_MODES],
     pub(crate) tri_at: [(u16, u16); MAX_MODES],
+    /// Dense packing: each command's values in the command buffer (empty with word packing).
+    pub(crate) dense: Vec<Vec<DenseValue>>,
     /// The frame-buffer memory's size.
     pub(crate) mem_w: u32,
     pub(crate) mem_h: u32,
@@ -74,7 +77,9 @@ impl Chip {
         let Schedules {
             fields: sched,
             span_at,
+            span_next_at,
             tri_at,
+            dense,
         } = Schedules::new(spec);
         let mut reg_sh = [0; NREGS];
         for (i, sh) in reg_sh.iter_mut().enumerate() {
@@ -107,13 +112,16 @@ impl Chip {
             table_index_bits: o.table_index_bits(),
             sched,
             span_at,
+            span_next_at,
             tri_at,
+            dense,
             mem_w,
             mem_h,
             st: ChipState::power_on(
                 spec.bus.fifo_depth as usize,
                 spec.timing.span_queue as usize,
                 o.table_len(),
+                dense_buffer_words(spec),
                 mem_w,
                 mem_h,
             ),

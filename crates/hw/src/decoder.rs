@@ -6,7 +6,7 @@
 use crate::chip::Chip;
 use crate::err;
 use crate::state::Bank;
-use shadelsi_spec::{bits_for, mask, Load, Spec, MAX_MODES};
+use shadelsi_spec::{bits_for, mask, Carried, Command, Load, Packing, Spec, MAX_MODES};
 
 /// What an opcode means, by opcode value (decoded once from the spec's opcode table).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -46,6 +46,21 @@ pub(crate) enum Target {
     Z,
     Dz,
     Count,
+    /// Dense packing: word `k` of command `cmd` (0 the header) into the command buffer; the
+    /// command's last word unpacks the buffer into the pending bank.
+    Word {
+        k: u8,
+        cmd: u8,
+    },
+}
+
+/// A dense command's value: where its bits are in the command buffer, and how it loads.
+#[derive(Debug, Clone)]
+pub(crate) struct DenseValue {
+    /// (word, lowest bit in the word, bits, place in the value), low piece first.
+    pub(crate) pieces: Vec<(u8, u32, u32, u32)>,
+    /// The load's target and shifts (`shift` and `last` unused).
+    pub(crate) load: Field,
 }
 
 /// One data word of a command: its target and the bit offset of this word within the value.
@@ -67,11 +82,17 @@ pub(crate) struct Field {
 pub(crate) struct Schedules {
     pub(crate) fields: Vec<Field>,
     pub(crate) span_at: [(u16, u16); MAX_MODES],
+    pub(crate) span_next_at: [(u16, u16); MAX_MODES],
     pub(crate) tri_at: [(u16, u16); MAX_MODES],
+    /// Dense packing: each command's values, by the `cmd` of its [`Target::Word`] fields.
+    pub(crate) dense: Vec<Vec<DenseValue>>,
 }
 
 impl Schedules {
     pub(crate) fn new(spec: &Spec) -> Schedules {
+        if spec.bus.packing == Packing::Dense {
+            return Schedules::dense(spec);
+        }
         let mut sched: Vec<Field> = Vec::new();
         let mut span_at = [(0u16, 0u16); MAX_MODES];
         let mut tri_at = [(0u16, 0u16); MAX_MODES];
@@ -112,12 +133,102 @@ impl Schedules {
             }
             tri_at[m.code as usize] = (start, sched.len() as u16);
         }
+        // SPAN_NEXT: the SPAN schedule without its first field (the count word).
+        let span_next_at = span_at.map(|(p, e)| (p + 1, e));
         Schedules {
             fields: sched,
             span_at,
+            span_next_at,
             tri_at,
+            dense: Vec::new(),
         }
     }
+
+    /// Dense packing: every data word goes to the command buffer; the last one unpacks it
+    /// (the spec's [`shadelsi_spec::DenseLayout`]).
+    fn dense(spec: &Spec) -> Schedules {
+        let mut s = Schedules {
+            fields: Vec::new(),
+            span_at: [(0, 0); MAX_MODES],
+            span_next_at: [(0, 0); MAX_MODES],
+            tri_at: [(0, 0); MAX_MODES],
+            dense: Vec::new(),
+        };
+        for m in &spec.modes() {
+            for cmd in [Command::Span, Command::SpanNext, Command::Tri] {
+                let layout = spec.dense_layout(m, cmd);
+                let id = s.dense.len() as u8;
+                let start = s.fields.len() as u16;
+                for k in 1..=layout.words {
+                    s.fields.push(Field {
+                        target: Target::Word {
+                            k: k as u8,
+                            cmd: id,
+                        },
+                        shift: 0,
+                        last: k == layout.words,
+                        top_sh: 0,
+                        ext_sh: 0,
+                    });
+                }
+                let at = (start, s.fields.len() as u16);
+                match cmd {
+                    Command::Span => s.span_at[m.code as usize] = at,
+                    Command::SpanNext => s.span_next_at[m.code as usize] = at,
+                    Command::Tri => s.tri_at[m.code as usize] = at,
+                }
+                s.dense
+                    .push(layout.fields.iter().map(|f| dense_value(spec, f)).collect());
+            }
+        }
+        s
+    }
+}
+
+/// A dense value's pieces (one per command word it touches) and its load.
+fn dense_value(spec: &Spec, f: &shadelsi_spec::DenseField) -> DenseValue {
+    let (target, reg_w) = match f.what {
+        Carried::Count => (Target::Count, spec.frame.count_bits),
+        Carried::Z => (Target::Z, spec.depth.width),
+        Carried::Dz => (Target::Dz, spec.depth.width),
+        Carried::Reg(r) => (Target::Reg(r.flat() as u8), spec.channel(r.chan).width),
+    };
+    let mut pieces = Vec::new();
+    let mut done = 0;
+    while done < f.width {
+        let (word, bit) = spec.stream_bit(f.at + done);
+        let room = if word == 0 {
+            spec.header_stream_bits()
+        } else {
+            spec.bus.width
+        } - bit;
+        let n = room.min(f.width - done);
+        pieces.push((word as u8, bit, n, done));
+        done += n;
+    }
+    DenseValue {
+        pieces,
+        load: Field {
+            target,
+            shift: 0,
+            last: true,
+            top_sh: 64 - f.width,
+            ext_sh: 64 - reg_w,
+        },
+    }
+}
+
+/// Words of the longest dense command, the header included (0 with word packing).
+pub(crate) fn dense_buffer_words(spec: &Spec) -> usize {
+    if spec.bus.packing != Packing::Dense {
+        return 0;
+    }
+    let cmds = [Command::Span, Command::SpanNext, Command::Tri];
+    spec.modes()
+        .iter()
+        .flat_map(|m| cmds.map(|c| spec.dense_layout(m, c).words))
+        .max()
+        .map_or(0, |w| w as usize + 1)
 }
 
 /// The opcode table by opcode value.
@@ -149,10 +260,8 @@ pub fn words_left_bits(spec: &Spec) -> u32 {
         .max()
         .unwrap_or(0) as u32;
     let widest = spec.channels.d.width.max(spec.channels.s.width);
-    bits_for(u64::from(
-        1 + spec.words_for(spec.depth.width) + max_regs * spec.words_for(widest),
-    ))
-    .max(1)
+    let word_packed = 1 + spec.words_for(spec.depth.width) + max_regs * spec.words_for(widest);
+    bits_for(u64::from(word_packed).max(dense_buffer_words(spec) as u64)).max(1)
 }
 
 impl Chip {
@@ -220,19 +329,21 @@ impl Chip {
                 pend.x = (w & coord) as u32;
                 let (pos, end) = self.span_at[pend.mode as usize];
                 self.st.dec = Dec::Span { pos, end };
+                self.keep_header(w);
             }
             Op::SpanNext => {
                 // x and count in the header, the scanline below the last SPAN's.
                 pend.x = (w & coord) as u32;
                 pend.count = ((w >> self.coord_bits) & self.count_mask) as u32;
                 pend.y = ((u64::from(pend.y) + 1) & coord) as u32;
-                // The schedule without its first field (the count word).
-                let (pos, end) = self.span_at[pend.mode as usize];
-                self.st.dec = Dec::Span { pos: pos + 1, end };
+                let (pos, end) = self.span_next_at[pend.mode as usize];
+                self.st.dec = Dec::Span { pos, end };
+                self.keep_header(w);
             }
             Op::Tri => {
                 let (pos, end) = self.tri_at[pend.mode as usize];
                 self.st.dec = Dec::Tri { pos, end };
+                self.keep_header(w);
             }
             Op::Mode => {
                 let code = (w & self.mode_mask) as usize;
@@ -287,9 +398,36 @@ impl Chip {
         self.st.tptr = ((u64::from(self.st.tptr) + 2) & mask(self.table_index_bits)) as u32;
     }
 
+    /// Dense packing: a shading command's header word is word 0 of the command buffer (its
+    /// free bits carry the first values).
+    #[inline(always)]
+    fn keep_header(&mut self, w: u64) {
+        if let Some(b) = self.st.cmd_buf.first_mut() {
+            *b = w;
+        }
+    }
+
+    /// Dense packing: the command's words are in; every value goes to the pending bank.
+    fn unpack(&mut self, cmd: usize) {
+        for v in &self.dense[cmd] {
+            let mut acc = 0u64;
+            for &(word, lo, n, at) in &v.pieces {
+                acc |= ((self.st.cmd_buf[word as usize] >> lo) & mask(n)) << at;
+            }
+            load(&mut self.st.pend, &v.load, acc);
+        }
+    }
+
     /// A data word into the assembly register; a value's last word loads it.
     #[inline(always)]
     pub(crate) fn field(&mut self, f: Field, w: u64) {
+        if let Target::Word { k, cmd } = f.target {
+            self.st.cmd_buf[k as usize] = w;
+            if f.last {
+                self.unpack(cmd as usize);
+            }
+            return;
+        }
         if f.shift < 64 {
             self.st.acc |= w << f.shift;
         }
@@ -314,5 +452,7 @@ pub(crate) fn load(pend: &mut Bank, f: &Field, acc: u64) {
         Target::Z => pend.z = value,
         Target::Dz => pend.dz = value,
         Target::Count => pend.count = (top >> f.ext_sh) as u32,
+        // Command-buffer words never load a register (see `Chip::field`).
+        Target::Word { .. } => {}
     }
 }

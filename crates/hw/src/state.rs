@@ -137,6 +137,9 @@ pub struct ChipState {
     /// The decoder's state and its assembly register (the value being collected).
     pub(crate) dec: Dec,
     pub(crate) acc: u64,
+    /// Dense packing: the command buffer (a shading command's words, the header first; empty
+    /// with word packing).
+    pub(crate) cmd_buf: Vec<u64>,
     /// The pending bank the decoder fills.
     pub(crate) pend: Bank,
     /// The span queue: complete spans waiting for the array, `q_len` of them from `q_head`.
@@ -170,6 +173,7 @@ impl PartialEq for ChipState {
             fifo_len,
             dec,
             acc,
+            cmd_buf,
             pend,
             queue,
             q_head,
@@ -191,6 +195,7 @@ impl PartialEq for ChipState {
             && (*fifo_head, *fifo_len) == (o.fifo_head, o.fifo_len)
             && self.fifo_words().eq(o.fifo_words())
             && (*dec, *acc, *pend) == (o.dec, o.acc, o.pend)
+            && cmd_buf == &o.cmd_buf
             && (queue, *q_head, *q_len) == (&o.queue, o.q_head, o.q_len)
             && (table, *tptr) == (&o.table, o.tptr)
             && (*frame_w, *frame_h, fb, zbuf) == (o.frame_w, o.frame_h, &o.fb, &o.zbuf)
@@ -214,6 +219,7 @@ impl ChipState {
         fifo: usize,
         queue: usize,
         table: usize,
+        cmd_buf: usize,
         mem_w: u32,
         mem_h: u32,
     ) -> ChipState {
@@ -225,6 +231,7 @@ impl ChipState {
             fifo_len: 0,
             dec: Dec::Idle,
             acc: 0,
+            cmd_buf: vec![0; cmd_buf],
             pend: Bank::default(),
             queue: vec![Bank::default(); queue],
             q_head: 0,
@@ -251,6 +258,7 @@ impl ChipState {
         self.fifo_len = 0;
         self.dec = Dec::Idle;
         self.acc = 0;
+        self.cmd_buf.fill(0);
         self.pend = Bank::default();
         self.queue.fill(Bank::default());
         self.q_head = 0;
@@ -305,6 +313,7 @@ impl std::fmt::Debug for ChipState {
             .field("fifo_len", &self.fifo_len)
             .field("dec", &self.dec)
             .field("acc", &self.acc)
+            .field("cmd_buf", &self.cmd_buf)
             .field("pend", &self.pend)
             .field("queue", &self.queue)
             .field("q_head", &self.q_head)

@@ -1,7 +1,7 @@
 //! Command-word packing with the hw-spec's bit layout: [`bitpack`] (the reference definition,
 //! with bitvec) and [`Encoder`] (shifts and masks, the setup's hot path).
 
-use shadelsi_spec::Spec;
+use shadelsi_spec::{Packing, Spec};
 
 /// The command-word bit layout, packed with bitvec: the reference definition of the layout.
 /// [`Encoder`] packs with plain shifts and masks (the setup's hot path); the two agree for
@@ -80,6 +80,13 @@ pub struct Encoder {
     op_table_pair: u32,
     entry_bits: u32,
     index_bits: u32,
+    /// Dense packing (`bus.packing`): the shading commands' values back to back.
+    dense: bool,
+    /// Stream bits of a header word (all but the opcode).
+    header_bits: u32,
+    /// The open dense command: its header's index in `words` and the bits used of its last
+    /// word.
+    stream: Option<(usize, u32)>,
     words: Vec<u64>,
 }
 
@@ -93,6 +100,9 @@ impl Encoder {
             op_table_pair: spec.opcodes.table_pair,
             entry_bits: spec.output.table_fixed().width,
             index_bits: spec.output.table_index_bits(),
+            dense: spec.bus.packing == Packing::Dense,
+            header_bits: spec.header_stream_bits(),
+            stream: None,
             words: Vec::new(),
         }
     }
@@ -101,9 +111,62 @@ impl Encoder {
         let w = pack_header(self.bus, self.op_bits, op, fields);
         self.words.push(w);
     }
-    /// A register value of `width` bits, as ceil(width / bus) words, low word first.
+    /// The header of a shading command (SPAN, SPAN_NEXT, TRI), whose values follow with
+    /// [`Encoder::count`] and [`Encoder::value`] and end with [`Encoder::end_command`]. Dense
+    /// packing: the values start in the header's free bits.
+    pub fn command(&mut self, op: u32, fields: &[(u64, u32)]) {
+        self.end_command();
+        self.header(op, fields);
+        if self.dense {
+            let used = fields.iter().map(|f| f.1).sum();
+            self.stream = Some((self.words.len() - 1, used));
+        }
+    }
+    /// A SPAN's pixel count: a data word of its own, or (dense) the stream's next bits.
+    pub fn count(&mut self, count: u64, bits: u32) {
+        if self.dense {
+            self.value(count as i64, bits);
+        } else {
+            self.header(0, &[(count, bits)]);
+        }
+    }
+    /// The end of a shading command: a dense command ends on a data word (a zero word when
+    /// its values all fit in the header).
+    pub fn end_command(&mut self) {
+        if let Some((h, _)) = self.stream.take() {
+            if self.words.len() == h + 1 {
+                self.words.push(0);
+            }
+        }
+    }
+    /// A register value of `width` bits, as ceil(width / bus) words, low word first; dense, the
+    /// open command's next `width` bits.
     pub fn value(&mut self, raw: i64, width: u32) {
-        pack_value(self.bus, raw, width, &mut self.words);
+        let Some((h, mut pos)) = self.stream else {
+            pack_value(self.bus, raw, width, &mut self.words);
+            return;
+        };
+        assert!(width <= 64, "value layout out of range");
+        let v = raw as u64;
+        let mut done = 0;
+        while done < width {
+            let last = self.words.len() - 1;
+            let cap = if last == h {
+                self.header_bits
+            } else {
+                self.bus
+            };
+            if pos == cap {
+                self.words.push(0);
+                pos = 0;
+                continue;
+            }
+            let n = (cap - pos).min(width - done);
+            self.words[last] |= ((v >> done) & shadelsi_spec::mask(n)) << pos;
+            pos += n;
+            done += n;
+        }
+        self.stream = Some((h, pos));
     }
     /// A whole power table from address 0: TABLE for entry 0 (which sets the table pointer to
     /// 1), then TABLE_PAIR for two entries a word, and TABLE for an odd last entry. 4,097
@@ -131,6 +194,7 @@ impl Encoder {
         let c = self.coord_bits;
         self.header(op, &[(u64::from(x), c), (u64::from(y), c)]);
     }
+    /// The words so far (a dense command still open may take more bits of the last).
     pub fn words(&self) -> &[u64] {
         &self.words
     }

@@ -175,7 +175,7 @@ impl<'a> TriContext<'a> {
         // TRI: dz then the mode's triangle registers (constant over the triangle).
         let dz = ch.z.c[1][0];
         let dzq = self.ldz.quantize(dz);
-        enc.header(self.ops().tri, &[]);
+        enc.command(self.ops().tri, &[]);
         enc.value(dzq, self.ldz.width());
         let mut tri_values = Vec::new();
         for r in &plan.tri {
@@ -189,6 +189,7 @@ impl<'a> TriContext<'a> {
                 });
             }
         }
+        enc.end_command();
         let tri_end = enc.len();
         let mut st = SpanState {
             last_y: None,
@@ -353,13 +354,14 @@ impl<'a> TriContext<'a> {
         let span_start = enc.len();
         let count = u64::from(x1 - x0 + 1);
         if st.last_y.is_some_and(|ly| ly + 1 == y) {
-            enc.header(
+            enc.command(
                 ops.span_next,
                 &[(u64::from(x0), f.coord_bits), (count, f.count_bits)],
             );
         } else {
-            enc.header_xy(ops.span, x0, y);
-            enc.header(0, &[(count, f.count_bits)]);
+            let c = f.coord_bits;
+            enc.command(ops.span, &[(u64::from(x0), c), (u64::from(y), c)]);
+            enc.count(count, f.count_bits);
         }
         st.last_y = Some(y);
         let zq = self.lz.quantize(v.z[0]);
@@ -375,6 +377,7 @@ impl<'a> TriContext<'a> {
                 });
             }
         }
+        enc.end_command();
         if self.detail {
             st.out.push(SpanSetup {
                 y,

@@ -1,7 +1,7 @@
 //! The command bus and what its commands carry: bus and FIFO widths, the frame's coordinate
 //! and count fields, the opcodes, and how many top bits of each register a TRI or SPAN loads.
 
-use crate::{bits_for, Load, RegId, Spec, REGS_PER_CHANNEL};
+use crate::{bits_for, Load, Mode, RegId, Spec, REGS_PER_CHANNEL};
 use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -15,6 +15,67 @@ pub struct Bus {
     pub mode_bits: u32,
     /// Depth of the command FIFO in words.
     pub fifo_depth: u32,
+    /// How a SPAN, SPAN_NEXT or TRI carries its values: `word` (the default: each value in
+    /// its own ceil(load / width) words after the header) or `dense` (the header's fields, then
+    /// every value back to back, from the header's free bits on across whole words).
+    #[serde(default, skip_serializing_if = "Packing::is_word")]
+    pub packing: Packing,
+}
+
+/// How the shading commands carry their values (see [`Bus::packing`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Packing {
+    #[default]
+    Word,
+    Dense,
+}
+
+impl Packing {
+    pub fn is_word(&self) -> bool {
+        *self == Packing::Word
+    }
+}
+
+/// The shading commands, whose values a [`DenseLayout`] places.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Command {
+    /// SPAN: x and y in the header, then the count, z and the span registers.
+    Span,
+    /// SPAN_NEXT: x and count in the header, then z and the span registers.
+    SpanNext,
+    /// TRI: dz and the triangle registers.
+    Tri,
+}
+
+/// A value a dense command carries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Carried {
+    Count,
+    Z,
+    Dz,
+    Reg(RegId),
+}
+
+/// A value's place in a dense command's bit stream: the stream is the header word's bits below
+/// the opcode, then each data word's bits, low bit first.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DenseField {
+    pub what: Carried,
+    /// First stream bit.
+    pub at: u32,
+    /// Bits carried.
+    pub width: u32,
+}
+
+/// The layout of one mode's dense SPAN, SPAN_NEXT or TRI.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DenseLayout {
+    /// The values after the header's own fields (x, y or x, count), in stream order.
+    pub fields: Vec<DenseField>,
+    /// Data words after the header: enough for the stream, and at least one (the decoder ends
+    /// a command on a data word).
+    pub words: u32,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -85,6 +146,53 @@ impl Spec {
     /// Bus words needed to carry one value of `width` bits.
     pub fn words_for(&self, width: u32) -> u32 {
         width.div_ceil(self.bus.width)
+    }
+
+    /// Stream bits a dense command's header word carries: all but the opcode.
+    pub fn header_stream_bits(&self) -> u32 {
+        self.bus.width - self.bus.opcode_bits
+    }
+
+    /// Where stream bit `s` of a dense command is: (word of the command, 0 the header; bit).
+    pub fn stream_bit(&self, s: u32) -> (u32, u32) {
+        let h = self.header_stream_bits();
+        if s < h {
+            (0, s)
+        } else {
+            (1 + (s - h) / self.bus.width, (s - h) % self.bus.width)
+        }
+    }
+
+    /// The dense layout of `mode`'s command `cmd`: the header's fields (SPAN: x, y; SPAN_NEXT:
+    /// x, count; TRI: none), then the count (SPAN), z or dz, and the mode's registers.
+    pub fn dense_layout(&self, mode: &Mode, cmd: Command) -> DenseLayout {
+        let c = self.frame.coord_bits;
+        let (mut at, mut vals) = match cmd {
+            Command::Span => (2 * c, vec![(Carried::Count, self.frame.count_bits)]),
+            Command::SpanNext => (c + self.frame.count_bits, vec![]),
+            Command::Tri => (0, vec![]),
+        };
+        let regs = if cmd == Command::Tri {
+            vals.push((Carried::Dz, self.load_dz().carried.width));
+            &mode.tri_regs
+        } else {
+            vals.push((Carried::Z, self.load_z().carried.width));
+            &mode.span_regs
+        };
+        vals.extend(
+            regs.iter()
+                .map(|r| (Carried::Reg(*r), self.load_of(*r).carried.width)),
+        );
+        let mut fields = Vec::with_capacity(vals.len());
+        for (what, width) in vals {
+            fields.push(DenseField { what, at, width });
+            at += width;
+        }
+        let past_header = at.saturating_sub(self.header_stream_bits());
+        DenseLayout {
+            fields,
+            words: past_header.div_ceil(self.bus.width).max(1),
+        }
     }
 
     /// Width of the FIFO level counter.

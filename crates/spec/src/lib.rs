@@ -30,7 +30,7 @@ mod timing;
 mod validate;
 
 pub use array::{Channels, Depth, RegId, CHANNELS, CHANNEL_NAMES, REGS_PER_CHANNEL, REG_NAMES};
-pub use bus::{Bus, Frame, Loads, Opcodes};
+pub use bus::{Bus, Carried, Command, DenseField, DenseLayout, Frame, Loads, Opcodes, Packing};
 pub use format::{bits_for, mask, sext, Fixed, Load};
 pub use modes::{Mode, ModeSpec, MAX_MODES, MAX_PHASES};
 pub use output::{Output, OutputShifts};

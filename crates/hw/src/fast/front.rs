@@ -50,6 +50,21 @@ impl Chip {
     /// [`Chip::field`] takes them one a clock.
     #[inline(never)]
     fn data_words(&mut self, pos: usize, words: Piece, bus_mask: u64) {
+        if !self.dense.is_empty() {
+            // Dense packing: each word into the command buffer, as the stepped clock does.
+            let n = match words {
+                Piece::Fifo(_, n) => n,
+                Piece::Host(w) => w.len(),
+            };
+            for i in 0..n {
+                let w = match words {
+                    Piece::Fifo(s, _) => self.st.fifo[s + i],
+                    Piece::Host(h) => h[i],
+                };
+                self.field(self.sched[pos + i], w & bus_mask);
+            }
+            return;
+        }
         let words = match words {
             Piece::Fifo(s, n) => &self.st.fifo[s..s + n],
             Piece::Host(w) => w,
