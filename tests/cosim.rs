@@ -298,6 +298,11 @@ impl Enc<'_> {
 /// Words a mode's SPAN carries after its header (count, z, span registers), and its TRI.
 fn lengths(spec: &Spec, code: u32) -> Option<(u32, u32)> {
     let m = spec.modes().into_iter().find(|m| m.code == code)?;
+    if spec.bus.packing == shadelsi_spec::Packing::Dense {
+        use shadelsi_spec::Command;
+        let n = |c| spec.dense_layout(&m, c).words;
+        return Some((n(Command::Span), n(Command::Tri)));
+    }
     let words = |regs: &[shadelsi_spec::RegId]| -> u32 {
         regs.iter()
             .map(|r| spec.words_for(spec.load_of(*r).carried.width))
@@ -453,9 +458,16 @@ fn random_stimulus(spec: &Spec, seed: u64, commands: usize) -> Stimulus {
                 _ => 1 + rnd() % 10,
             };
             let h = e.xy(x, y);
-            e.op(o.span, h).data(count);
+            // Dense packing: the count follows y in the header; else it is the first data word.
             let mut r2 = rnd();
-            e.values(span - 1, &mut || {
+            let values = if spec.bus.packing == shadelsi_spec::Packing::Dense {
+                e.op(o.span, h | (count << (2 * spec.frame.coord_bits)));
+                span
+            } else {
+                e.op(o.span, h).data(count);
+                span - 1
+            };
+            e.values(values, &mut || {
                 r2 = r2
                     .wrapping_mul(6364136223846793005)
                     .wrapping_add(1442695040888963407);
@@ -619,6 +631,51 @@ fn another_spec_generates_rtl_that_matches_its_model() {
             cosim_with(&f, "variant-random", &stim, (24, 12), None, sim)
                 .map(|n| format!("{sim:?} variant random stream: identical, {n} clocks")),
         );
+    }
+    check_all(results);
+}
+
+/// The second spec (hw-spec/shadelsi-2.json: a 64-bit bus with dense packing, a deeper span
+/// queue): its RTL lints clean and matches its own model under both simulators, on built-in
+/// scenes for three modes' methods and on random streams (garbage, truncation, errors).
+#[test]
+fn the_second_spec_generates_rtl_that_matches_its_model() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("hw-spec/shadelsi-2.json");
+    let spec = Spec::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(spec.bus.packing, shadelsi_spec::Packing::Dense);
+    let f = build_for(spec.clone(), "second").unwrap_or_else(|e| panic!("{e}"));
+    let dir = root().join("second-lint");
+    let _ = std::fs::remove_dir_all(&dir);
+    f.rtl.write(&dir).unwrap();
+    lint(&f.rtl, &dir).unwrap_or_else(|e| panic!("{e}"));
+    let mut results = Vec::new();
+    for method in Method::ALL {
+        for scene in ["triangle", "two-materials"] {
+            let (stim, mem) = scene_case_for(&spec, scene, method);
+            for sim in [Sim::Verilator, Sim::Icarus] {
+                let name = format!("second-{scene}-{method}");
+                results.push(
+                    cosim_with(&f, &name, &stim, mem, None, sim)
+                        .map(|n| format!("{sim:?} {name}: identical, {n} clocks")),
+                );
+            }
+        }
+    }
+    for seed in [3, 8] {
+        let stim = random_stimulus(&spec, seed, 300);
+        for sim in [Sim::Verilator, Sim::Icarus] {
+            results.push(
+                cosim_with(
+                    &f,
+                    &format!("second-random-{seed}"),
+                    &stim,
+                    (24, 12),
+                    None,
+                    sim,
+                )
+                .map(|n| format!("{sim:?} second random stream {seed}: identical, {n} clocks")),
+            );
+        }
     }
     check_all(results);
 }

@@ -97,6 +97,20 @@ fn quad2_in_two_clocks() -> Spec {
 
 /// The built-in spec with no mode adding the power table's entry (the kernel's copies without
 /// the table, for the two-channel modes' adder patterns too).
+/// The second spec (hw-spec/shadelsi-2.json: 64-bit bus, dense packing, deeper queue).
+fn second_spec() -> Spec {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("hw-spec/shadelsi-2.json");
+    Spec::load(&path).unwrap()
+}
+
+/// The built-in spec with dense packing (values across word boundaries on a 32-bit bus).
+fn dense_32() -> Spec {
+    let mut spec = Spec::builtin();
+    spec.bus.packing = shadelsi_spec::Packing::Dense;
+    spec.validate("test").unwrap();
+    spec
+}
+
 fn without_power_table() -> Spec {
     let mut spec = Spec::builtin();
     spec.modes.iter_mut().for_each(|m| m.specular_table = false);
@@ -122,6 +136,8 @@ fn every_builtin_scene_and_method() {
         (six_adders(), None, "six adders"),
         (quad2_in_two_clocks(), None, "quad2 in two clocks"),
         (without_power_table(), Some(&builtin), "no power table"),
+        (second_spec(), None, "shadelsi-2"),
+        (dense_32(), None, "dense 32-bit"),
     ] {
         for (name, _) in shadelsi_scene::builtin_list() {
             let scene = shadelsi_scene::builtin(name).unwrap();
@@ -207,6 +223,7 @@ struct Variant {
     pixel_bits: u32,
     fifo_depth: u32,
     span_queue: u32,
+    dense: bool,
 }
 
 impl Variant {
@@ -242,6 +259,9 @@ impl Variant {
         spec.output.pixel_bits = self.pixel_bits;
         spec.bus.fifo_depth = self.fifo_depth;
         spec.timing.span_queue = self.span_queue;
+        if self.dense {
+            spec.bus.packing = shadelsi_spec::Packing::Dense;
+        }
         spec.validate("variant").ok().map(|_| spec)
     }
 }
@@ -256,10 +276,19 @@ fn variant() -> impl Strategy<Value = Variant> {
         2u32..=12,
         4u32..=8,
         prop_oneof![Just(1u32), Just(2), Just(3), Just(16)],
-        1u32..=5,
+        (1u32..=5, any::<bool>()),
     )
         .prop_map(
-            |(adders, schedules, narrower, bus_width, table_addr_bits, pixel_bits, fifo, queue)| {
+            |(
+                adders,
+                schedules,
+                narrower,
+                bus_width,
+                table_addr_bits,
+                pixel_bits,
+                fifo,
+                (queue, dense),
+            )| {
                 Variant {
                     adders,
                     schedules,
@@ -269,6 +298,7 @@ fn variant() -> impl Strategy<Value = Variant> {
                     pixel_bits,
                     fifo_depth: fifo,
                     span_queue: queue,
+                    dense,
                 }
             },
         )
@@ -285,9 +315,13 @@ proptest! {
         cut in any::<usize>(),
         mem_shrink in 0u32..3,
         span_queue in 1u32..6,
+        dense in any::<bool>(),
         slices in proptest::collection::vec(1u64..3000, 1..8),
     ) {
-        let spec = spec_with(span_queue, Spec::builtin().bus.fifo_depth);
+        let mut spec = spec_with(span_queue, Spec::builtin().bus.fifo_depth);
+        if dense {
+            spec.bus.packing = shadelsi_spec::Packing::Dense;
+        }
         let scene = shadelsi_scene::builtin("triangle").unwrap();
         let s = setup(&spec, &scene, Method::ALL[method], SetupOptions::default()).unwrap();
         let mut words = s.words.clone();

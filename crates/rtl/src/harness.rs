@@ -48,6 +48,8 @@ pub fn verilator_main(p: &Params) -> String {
             ("name", &p.spec_name),
             ("version", &p.spec_version.to_string()),
             ("frame_w", &p.frame_w.to_string()),
+            // Verilator holds a port of 33 to 64 bits in 64 bits.
+            ("bus_t", if p.bus_w > 32 { "uint64_t" } else { "uint32_t" }),
             ("header", &header),
             ("rows", &rows),
         ],

@@ -4,7 +4,7 @@
 
 use crate::RtlError;
 use shadelsi_hw::{err, words_left_bits, Chip, Signal, NREGS};
-use shadelsi_spec::{bits_for, Mode, RegId, Spec, REGS_PER_CHANNEL};
+use shadelsi_spec::{bits_for, Carried, Command, Mode, Packing, RegId, Spec, REGS_PER_CHANNEL};
 
 /// Where a data word of a multi-word command goes (mirrors the model's `Target`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -56,6 +56,20 @@ pub struct Field {
     pub target: Target,
     pub word: u32,
     pub last: bool,
+}
+
+/// Dense packing (`bus.packing`): one mode's SPAN, SPAN_NEXT or TRI, whose words go to the
+/// command buffer (`cb0` the header, `cb1`.. the data words but the last) and whose last word
+/// loads every value from slices of the buffer and of itself.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DenseCmd {
+    /// Schedule kind: 0 SPAN, 1 TRI, 2 SPAN_NEXT.
+    pub kind: u32,
+    pub code: u32,
+    /// Data words after the header.
+    pub words: u32,
+    /// Each value: its target and its pieces (command word, lowest bit, bits), low first.
+    pub values: Vec<(Target, Vec<(u32, u32, u32)>)>,
 }
 
 /// All derived parameters of one spec.
@@ -119,8 +133,12 @@ pub struct Params {
     pub loads: Vec<(Target, LoadShape)>,
     pub span_sched: Vec<(u32, Vec<Field>)>,
     pub tri_sched: Vec<(u32, Vec<Field>)>,
-    /// Bus words of the widest value minus one: the accumulator slots.
+    /// Bus words of the widest value minus one: the accumulator slots (0 with dense packing).
     pub acc_slots: u32,
+    /// Dense packing: every mode's commands (empty with word packing), and the command
+    /// buffer's words (header and data words but the last).
+    pub dense: Vec<DenseCmd>,
+    pub cbuf_slots: u32,
     /// Widest adder operand per physical adder (0 for an adder no mode uses).
     pub adder_w: Vec<u32>,
     pub adders: usize,
@@ -190,7 +208,13 @@ impl Params {
         if bits_for(longest) > left_w {
             return bad("a command is longer than the model's dec.left counter".into());
         }
-        let acc_slots = loads.iter().map(|(_, l)| l.words).max().unwrap_or(1) - 1;
+        let dense = dense_cmds(spec, &modes);
+        let cbuf_slots = dense.iter().map(|c| c.words).max().unwrap_or(0);
+        let acc_slots = if dense.is_empty() {
+            loads.iter().map(|(_, l)| l.words).max().unwrap_or(1) - 1
+        } else {
+            0
+        };
         let adders = spec.timing.adders as usize;
         let adder_w = adder_widths(&modes, &reg_w, adders);
         let flag_bit = |f: u32| f.trailing_zeros();
@@ -253,6 +277,8 @@ impl Params {
             span_sched,
             tri_sched,
             acc_slots,
+            dense,
+            cbuf_slots,
             adder_w,
             adders,
             signals,
@@ -389,6 +415,56 @@ fn schedules(
         tri_sched.push((m.code, t));
     }
     Ok((span_sched, tri_sched))
+}
+
+/// Dense packing: each mode's SPAN, TRI and SPAN_NEXT, from the spec's dense layout.
+fn dense_cmds(spec: &Spec, modes: &[Mode]) -> Vec<DenseCmd> {
+    if spec.bus.packing != Packing::Dense {
+        return Vec::new();
+    }
+    let mut out = Vec::new();
+    for m in modes {
+        for (kind, cmd) in [
+            (0, Command::Span),
+            (1, Command::Tri),
+            (2, Command::SpanNext),
+        ] {
+            let layout = spec.dense_layout(m, cmd);
+            let values = layout
+                .fields
+                .iter()
+                .map(|f| {
+                    let t = match f.what {
+                        Carried::Count => Target::Count,
+                        Carried::Z => Target::Z,
+                        Carried::Dz => Target::Dz,
+                        Carried::Reg(r) => Target::Reg(r.flat()),
+                    };
+                    let mut pieces = Vec::new();
+                    let mut done = 0;
+                    while done < f.width {
+                        let (word, bit) = spec.stream_bit(f.at + done);
+                        let cap = if word == 0 {
+                            spec.header_stream_bits()
+                        } else {
+                            spec.bus.width
+                        };
+                        let n = (cap - bit).min(f.width - done);
+                        pieces.push((word, bit, n));
+                        done += n;
+                    }
+                    (t, pieces)
+                })
+                .collect();
+            out.push(DenseCmd {
+                kind,
+                code: m.code,
+                words: layout.words,
+                values,
+            });
+        }
+    }
+    out
 }
 
 /// Each adder's width: the widest register it adds in any mode and phase.

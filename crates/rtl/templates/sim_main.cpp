@@ -166,7 +166,7 @@ int main(int argc, char** argv) {
       eos = true;
     }
     top->in_valid = valid;
-    top->in_data = static_cast<uint32_t>(data);
+    top->in_data = static_cast<@@bus_t@@>(data);
     top->in_eos = eos;
     top->clk = 0;
     top->eval();

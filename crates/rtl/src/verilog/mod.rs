@@ -141,7 +141,16 @@ fn targets() -> Vec<Target> {
 
 /// Width of the schedule key {kind, mode, words left}.
 fn key_w(p: &Params) -> u32 {
-    1 + p.mode_w + p.left_w
+    kind_w(p) + p.mode_w + p.left_w
+}
+
+/// Width of the command kind: SPAN, TRI (and SPAN_NEXT, with dense packing).
+fn kind_w(p: &Params) -> u32 {
+    if p.dense.is_empty() {
+        1
+    } else {
+        2
+    }
 }
 
 /// Width of the mode table key {mode, phase}.
@@ -327,17 +336,20 @@ fn widths(w: &mut String, p: &Params) {
         }
         let hb = l.bits - (l.words - 1) * p.bus_w;
         let up = t.ident().to_uppercase();
-        lp(
-            w,
-            &format!("LH_{up}"),
-            hb,
-            &format!(
-                "{}: bits of the last of {} word(s) ({} bits carried)",
-                t.label(),
-                l.words,
-                l.bits
-            ),
-        );
+        // Dense packing slices values out of the command buffer instead (decoder.rs).
+        if p.dense.is_empty() {
+            lp(
+                w,
+                &format!("LH_{up}"),
+                hb,
+                &format!(
+                    "{}: bits of the last of {} word(s) ({} bits carried)",
+                    t.label(),
+                    l.words,
+                    l.bits
+                ),
+            );
+        }
         if l.shift > 0 {
             lp(
                 w,
@@ -543,7 +555,7 @@ fn state(w: &mut String, p: &Params) {
     writeln!(
         w,
         "  reg [LEFT_W-1:0] dec_left;   // words left of the command being collected (0: idle)
-  reg dec_kind;                // 0: SPAN, 1: TRI
+  reg {}dec_kind;                // 0: SPAN, 1: TRI{}
   reg [SQ_W-1:0] q_len;        // spans in the span queue
   reg [SQ_AW-1:0] q_head;      // the oldest, which the array takes next
   reg [SQ_AW-1:0] q_tail;      // where the decoder puts the next complete span
@@ -551,13 +563,33 @@ fn state(w: &mut String, p: &Params) {
   reg [ERR_W-1:0] errors;
   reg [TAB_IDX_W-1:0] tptr;    // power-table pointer: TABLE_PAIR's first address
   reg [FRAME_W-1:0] frame_w;
-  reg [FRAME_W-1:0] frame_h;"
+  reg [FRAME_W-1:0] frame_h;",
+        if p.dense.is_empty() { "" } else { "[1:0] " },
+        if p.dense.is_empty() {
+            ""
+        } else {
+            ", 2: SPAN_NEXT"
+        },
     )
     .unwrap();
     for k in 0..p.acc_slots {
         writeln!(
             w,
             "  reg [BUS_W-1:0] acc{k};     // word {k} of a multi-word value"
+        )
+        .unwrap();
+    }
+    if p.cbuf_slots > 0 {
+        writeln!(
+            w,
+            "  reg [BUS_W-OP_W-1:0] cb0;   // a dense command's header: its bits below the opcode"
+        )
+        .unwrap();
+    }
+    for k in 1..p.cbuf_slots {
+        writeln!(
+            w,
+            "  reg [BUS_W-1:0] cb{k};      // data word {k} of a dense command"
         )
         .unwrap();
     }

@@ -10,12 +10,21 @@ use std::fmt::Write;
 pub(super) fn queue(w: &mut String, p: &Params) {
     let targets = targets();
     let used = |t: Target| p.loaded(t);
+    // Dense packing: a SPAN's last word loads its count too.
+    let (pre, cnt) = if p.dense.is_empty() {
+        ("", "pend_count")
+    } else {
+        (
+            "\n  wire [COUNT_W-1:0] span_count = (do_data & f_count) ? ld_count : pend_count;",
+            "span_count",
+        )
+    };
     writeln!(
         w,
         "
   // Span queue: a SPAN whose last word is taken (count 1 .. max_span) enters at the tail,
-  // with the value that word loads; the array takes the head on the edge where it frees up.
-  wire span_ok = (pend_count != {{COUNT_W{{1'b0}}}}) & (pend_count <= MAX_SPAN);
+  // with the value that word loads; the array takes the head on the edge where it frees up.{pre}
+  wire span_ok = ({cnt} != {{COUNT_W{{1'b0}}}}) & ({cnt} <= MAX_SPAN);
   wire q_push = do_data & f_span_end & span_ok;
   wire q_pop;"
     )
