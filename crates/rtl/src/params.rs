@@ -68,9 +68,12 @@ pub struct DenseCmd {
     pub code: u32,
     /// Data words after the header.
     pub words: u32,
-    /// Each value: its target and its pieces (command word, lowest bit, bits), low first.
-    pub values: Vec<(Target, Vec<(u32, u32, u32)>)>,
+    /// Each value: its target and its pieces, low first.
+    pub values: Vec<(Target, Vec<Piece>)>,
 }
+
+/// Part of a dense value: (command word, 0 the header; lowest bit in it; bits).
+pub type Piece = (u32, u32, u32);
 
 /// All derived parameters of one spec.
 #[derive(Debug, Clone)]
