@@ -80,6 +80,60 @@ pub fn corpus_rows(spec: &Spec, dir: &std::path::Path) -> Result<Vec<(String, St
     Ok(v)
 }
 
+/// The second spec (a faster front end), relative to the repository root.
+pub const SECOND_SPEC: &str = "hw-spec/shadelsi-2.json";
+
+/// One scene and method on each of several specs.
+pub type SpecRows = Vec<(String, Method, Vec<StressRow>)>;
+
+/// The scene files under `dir` (sorted by name) with Gouraud, the quadratic and the cubic, on
+/// each of `specs`; an empty list when the directory does not exist.
+pub fn corpus_spec_rows(specs: &[Spec], dir: &std::path::Path) -> Result<SpecRows, String> {
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return Ok(Vec::new());
+    };
+    let mut files: Vec<std::path::PathBuf> = rd
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    files.sort();
+    let mut v = Vec::new();
+    for f in files {
+        let scene = shadelsi_scene::load(&f).map_err(|e| e.to_string())?;
+        for m in [Method::Gouraud, Method::KaiQuad, Method::KaiCubic] {
+            let rows = specs
+                .iter()
+                .map(|s| throughput_row(s, &scene, m))
+                .collect::<Result<_, _>>()?;
+            let name = format!("{} ({}x{})", scene.name, scene.width, scene.height);
+            v.push((name, m, rows));
+        }
+    }
+    Ok(v)
+}
+
+/// A table of [`corpus_spec_rows`]: words and pixels per clock on each spec, by name.
+pub fn corpus_spec_markdown(specs: &[Spec], rows: &SpecRows, dir: &str) -> String {
+    if rows.is_empty() {
+        return format!("No scene files (`*.json`) under `{dir}` at this commit.\n");
+    }
+    let mut s = String::from("| scene | method |");
+    for sp in specs {
+        s += &format!(" {0}: words | {0}: clocks | {0}: pixels/clock |", sp.name);
+    }
+    s += "\n|---|---|";
+    s += &"---:|---:|---:|".repeat(specs.len());
+    s += "\n";
+    for (name, m, r) in rows {
+        s += &format!("| {name} | {} |", m.name());
+        for r in r {
+            s += &format!(" {} | {} | {:.3} |", r.words, r.clocks, r.ppc);
+        }
+        s += "\n";
+    }
+    s
+}
+
 pub fn corpus_markdown(rows: &[(String, StressRow)], dir: &str) -> String {
     if rows.is_empty() {
         return format!("No scene files (`*.json`) under `{dir}` at this commit.\n");

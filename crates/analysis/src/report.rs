@@ -126,6 +126,12 @@ pub const SECTIONS: &[Section] = &[
         let rows = ledger::corpus_rows(&c.spec, &c.root.join(CORPUS))?;
         Ok(ledger::corpus_markdown(&rows, CORPUS))
     }),
+    lib("throughput-corpus-2", RESULTS, |c| {
+        let second = Spec::load(&c.root.join(ledger::SECOND_SPEC)).map_err(|e| e.to_string())?;
+        let specs = [c.spec.clone(), second];
+        let rows = ledger::corpus_spec_rows(&specs, &c.root.join(CORPUS))?;
+        Ok(ledger::corpus_spec_markdown(&specs, &rows, CORPUS))
+    }),
     lib("throughput-stress", RESULTS, |c| {
         c.stress().map(|v| ledger::stress_markdown(&v))
     }),
