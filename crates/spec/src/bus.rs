@@ -200,3 +200,52 @@ impl Spec {
         bits_for(u64::from(self.bus.fifo_depth))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::{Command, Packing, Spec, BUILTIN_JSON};
+
+    fn dense_64() -> Spec {
+        let mut v: serde_json::Value = serde_json::from_str(BUILTIN_JSON).unwrap();
+        v["bus"]["width"] = 64.into();
+        v["bus"]["packing"] = "dense".into();
+        Spec::parse(&v.to_string(), "t.json").unwrap()
+    }
+
+    #[test]
+    fn dense_layouts_pack_values_back_to_back() {
+        let spec = dense_64();
+        assert_eq!(spec.bus.packing, Packing::Dense);
+        let modes = spec.modes();
+        let words = |name: &str, c: Command| {
+            let m = modes.iter().find(|m| m.name == name).unwrap();
+            spec.dense_layout(m, c).words
+        };
+        // cubic2's SPAN_NEXT: x, count (24 bits), z 32, d.f 32, d.d1 32, d.d2 48, s.f 32,
+        // s.d1 32, s.d2 56: 288 bits, 60 in the header and 228 in 4 data words.
+        assert_eq!(words("cubic2", Command::SpanNext), 4);
+        assert_eq!(words("cubic2", Command::Span), 4);
+        assert_eq!(words("cubic2", Command::Tri), 2);
+        assert_eq!(words("linear", Command::SpanNext), 1);
+        let m = modes.iter().find(|m| m.name == "cubic2").unwrap();
+        let l = spec.dense_layout(m, Command::SpanNext);
+        // z from bit 24, in the header; d.f from bit 56 crosses into the first data word.
+        assert_eq!((l.fields[0].at, l.fields[0].width), (24, 32));
+        assert_eq!(spec.stream_bit(l.fields[1].at), (0, 56));
+        assert_eq!(spec.stream_bit(l.fields[1].at + 4), (1, 0));
+    }
+
+    #[test]
+    fn packing_is_word_or_dense() {
+        let mut v: serde_json::Value = serde_json::from_str(BUILTIN_JSON).unwrap();
+        v["bus"]["packing"] = "tight".into();
+        let e = Spec::parse(&v.to_string(), "t.json")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("t.json") && e.contains("unknown variant `tight`"),
+            "{e}"
+        );
+        assert_eq!(Spec::builtin().bus.packing, Packing::Word);
+    }
+}
