@@ -70,7 +70,11 @@ pub fn corpus_rows(spec: &Spec, dir: &std::path::Path) -> Result<Vec<(String, St
     let mut v = Vec::new();
     for f in files {
         let scene = shadelsi_scene::load(&f).map_err(|e| e.to_string())?;
-        for m in [Method::Gouraud, Method::KaiCubic] {
+        for m in [
+            Method::Gouraud,
+            Method::KaiCubic,
+            Method::KaiAdaptive(shadelsi_setup::adaptive::DEFAULT_BOUND),
+        ] {
             v.push((
                 format!("{} ({}x{})", scene.name, scene.width, scene.height),
                 throughput_row(spec, &scene, m)?,
@@ -86,8 +90,8 @@ pub const SECOND_SPEC: &str = "hw-spec/shadelsi-2.json";
 /// One scene and method on each of several specs.
 pub type SpecRows = Vec<(String, Method, Vec<StressRow>)>;
 
-/// The scene files under `dir` (sorted by name) with Gouraud, the quadratic and the cubic, on
-/// each of `specs`; an empty list when the directory does not exist.
+/// The scene files under `dir` (sorted by name) with Gouraud, the quadratic, the cubic and
+/// kai-adaptive (its default bound), on each of `specs`; an empty list when the directory does not exist.
 pub fn corpus_spec_rows(specs: &[Spec], dir: &std::path::Path) -> Result<SpecRows, String> {
     let Ok(rd) = std::fs::read_dir(dir) else {
         return Ok(Vec::new());
@@ -100,7 +104,12 @@ pub fn corpus_spec_rows(specs: &[Spec], dir: &std::path::Path) -> Result<SpecRow
     let mut v = Vec::new();
     for f in files {
         let scene = shadelsi_scene::load(&f).map_err(|e| e.to_string())?;
-        for m in [Method::Gouraud, Method::KaiQuad, Method::KaiCubic] {
+        for m in [
+            Method::Gouraud,
+            Method::KaiQuad,
+            Method::KaiCubic,
+            Method::KaiAdaptive(shadelsi_setup::adaptive::DEFAULT_BOUND),
+        ] {
             let rows = specs
                 .iter()
                 .map(|s| throughput_row(s, &scene, m))

@@ -211,6 +211,8 @@ impl Encoder {
         self.words.reserve(n);
     }
     pub(crate) fn truncate(&mut self, n: usize) {
+        // Only between commands: no dense command stays open across a cut.
+        self.stream = None;
         self.words.truncate(n);
     }
 }
