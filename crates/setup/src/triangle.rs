@@ -237,7 +237,7 @@ impl<'a> TriContext<'a> {
         // TRI: dz then the mode's triangle registers (constant over the triangle).
         let dz = ch.z.c[1][0];
         let dzq = self.ldz.quantize(dz);
-        enc.header(self.ops().tri, &[]);
+        enc.command(self.ops().tri, &[]);
         enc.value(dzq, self.ldz.width());
         let mut tri_values = Vec::new();
         let mut tri_regs = [[0i64; 4]; 2];
@@ -253,6 +253,7 @@ impl<'a> TriContext<'a> {
                 });
             }
         }
+        enc.end_command();
         let tri_end = enc.len();
         let mut st = SpanState {
             last_y: None,
@@ -420,13 +421,14 @@ impl<'a> TriContext<'a> {
         let span_start = enc.len();
         let count = u64::from(x1 - x0 + 1);
         if st.last_y.is_some_and(|ly| ly + 1 == y) {
-            enc.header(
+            enc.command(
                 ops.span_next,
                 &[(u64::from(x0), f.coord_bits), (count, f.count_bits)],
             );
         } else {
-            enc.header_xy(ops.span, x0, y);
-            enc.header(0, &[(count, f.count_bits)]);
+            let c = f.coord_bits;
+            enc.command(ops.span, &[(u64::from(x0), c), (u64::from(y), c)]);
+            enc.count(count, f.count_bits);
         }
         st.last_y = Some(y);
         let zq = self.lz.quantize(v.z[0]);
@@ -444,6 +446,7 @@ impl<'a> TriContext<'a> {
                 });
             }
         }
+        enc.end_command();
         if self.detail {
             st.out.push(SpanSetup {
                 y,
