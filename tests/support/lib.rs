@@ -41,4 +41,5 @@ pub fn compare(
 }
 
 pub mod corpus;
+pub mod fuzz;
 pub mod golden;

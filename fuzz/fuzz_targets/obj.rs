@@ -1,0 +1,40 @@
+//! Any bytes as the OBJ file of a one-mesh scene (the first byte chooses computed normals, a
+//! crease angle and two-sided drawing): never panics, and an accepted scene is well formed
+//! (`shadelsi_suite::fuzz::obj_bytes`).
+//!
+//! The scene crate runs tobj under `catch_unwind` and reports a panic inside it as a bad file.
+//! libFuzzer's panic hook aborts before any unwinding, so this target's hook lets a panic in
+//! tobj's own source unwind to that guard (it still prints it) and aborts on any other.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+use std::sync::{Once, OnceLock};
+
+fn dir() -> &'static std::path::Path {
+    static DIR: OnceLock<tempfile::TempDir> = OnceLock::new();
+    DIR.get_or_init(|| tempfile::tempdir().expect("a temporary directory"))
+        .path()
+}
+
+fn let_tobj_unwind() {
+    static HOOK: Once = Once::new();
+    HOOK.call_once(|| {
+        let abort = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            let in_tobj = info.location().is_some_and(|l| l.file().contains("/tobj-"));
+            if in_tobj {
+                eprintln!("tobj panicked (caught by the scene crate): {info}");
+            } else {
+                abort(info);
+            }
+        }));
+    });
+}
+
+fuzz_target!(|data: &[u8]| {
+    let_tobj_unwind();
+    let Some((&flags, obj)) = data.split_first() else {
+        return;
+    };
+    shadelsi_suite::fuzz::obj_bytes(obj, flags, dir());
+});
