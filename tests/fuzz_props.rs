@@ -483,6 +483,41 @@ fn the_generators_reach_accepted_inputs() {
     );
 }
 
+/// The seeds and every committed finding of the fuzz harness (`fuzz/seeds/<target>/`,
+/// `fuzz/regressions/<target>/`) through their target's property: the regression tests of the
+/// fixed findings (docs/fuzzing.md). Findings in code other branches own wait, with their
+/// description, in `fuzz/regressions/open/`, which this does not replay.
+#[test]
+fn fuzz_seeds_and_regressions_pass() {
+    let fuzz_dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz");
+    let scratch = tempfile::tempdir().expect("temporary directory");
+    let mut replayed = Vec::new();
+    for kind in ["seeds", "regressions"] {
+        for target in fuzz::TARGETS {
+            let Ok(entries) = std::fs::read_dir(fuzz_dir.join(kind).join(target)) else {
+                continue;
+            };
+            let mut files: Vec<PathBuf> = entries.map(|e| e.expect("entry").path()).collect();
+            files.sort();
+            for f in files
+                .iter()
+                .filter(|f| f.extension() != Some("md".as_ref()))
+            {
+                let bytes = std::fs::read(f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+                fuzz::run(target, &bytes, &fixtures(), scratch.path());
+                replayed.push(format!("{kind}/{target}"));
+            }
+        }
+    }
+    for target in fuzz::TARGETS {
+        let seeds = format!("seeds/{target}");
+        assert!(
+            replayed.contains(&seeds),
+            "no seeds for target {target}: run write_fuzz_seeds"
+        );
+    }
+}
+
 /// The seed corpora of the cargo-fuzz targets, from the repository's files: the built-in
 /// scenes and a corpus scene, the built-in spec, the built-in `triangle` scene's command
 /// streams (every method, most of the power table left out) in the words target's layout, and small OBJ files.
@@ -512,7 +547,8 @@ fn write_fuzz_seeds() {
     let scene = shadelsi_scene::builtin("triangle").unwrap();
     for m in Method::ALL {
         let s = setup(&spec, &scene, m, SetupOptions::default()).unwrap();
-        // Frame memory 64x48 (1 + b % 64), slices of 1 + 5 * 20 and 1 + 63 clocks.
+        // Frame memory 64x48 (1 + b % 64), slices of 1 + 5 * 20 and 1 + 63 clocks (the layout
+        // of `shadelsi_suite::fuzz::run`).
         // The power table's words but the first few dropped (a few KB a seed; the table
         // then holds zeros past them, which the chip takes as any other value).
         let op = |w: u64| w >> (spec.bus.width - spec.bus.opcode_bits);

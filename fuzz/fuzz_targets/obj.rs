@@ -1,6 +1,6 @@
 //! Any bytes as the OBJ file of a one-mesh scene (the first byte chooses computed normals, a
 //! crease angle and two-sided drawing): never panics, and an accepted scene is well formed
-//! (`shadelsi_suite::fuzz::obj_bytes`).
+//! (`shadelsi_suite::fuzz::run`, target `obj`).
 //!
 //! The scene crate runs tobj under `catch_unwind` and reports a panic inside it as a bad file.
 //! libFuzzer's panic hook aborts before any unwinding, so this target's hook lets a panic in
@@ -8,9 +8,10 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
+use std::path::Path;
 use std::sync::{Once, OnceLock};
 
-fn dir() -> &'static std::path::Path {
+fn dir() -> &'static Path {
     static DIR: OnceLock<tempfile::TempDir> = OnceLock::new();
     DIR.get_or_init(|| tempfile::tempdir().expect("a temporary directory"))
         .path()
@@ -33,8 +34,6 @@ fn let_tobj_unwind() {
 
 fuzz_target!(|data: &[u8]| {
     let_tobj_unwind();
-    let Some((&flags, obj)) = data.split_first() else {
-        return;
-    };
-    shadelsi_suite::fuzz::obj_bytes(obj, flags, dir());
+    let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures");
+    shadelsi_suite::fuzz::run("obj", data, &fixtures, dir());
 });

@@ -11,6 +11,9 @@
 //!   stepped model ending in equal [`ChipState`](shadelsi_hw::ChipState).
 //! * [`promise`]: an accepted scene keeps the 1-LSB and coverage promise against the f64
 //!   reference of each method (what `shadelsi compare --against same` checks).
+//!
+//! [`run`] takes a target's raw input as cargo-fuzz hands it (the layout of each target's
+//! bytes is there); the targets and the suite's replay of `fuzz/regressions/` call it.
 
 use std::path::Path;
 
@@ -28,6 +31,53 @@ pub const OBJ_FILE: &str = "fuzz.obj";
 /// Clocks a run of fuzzed words may take before the driver hands back (a bound on the work
 /// one input costs; a stream that long is cut, the states still compared).
 pub const MAX_CLOCKS: u64 = 1 << 16;
+
+/// The cargo-fuzz targets, by the name of their directory under `fuzz/seeds/`.
+pub const TARGETS: [&str; 4] = ["scene", "spec", "words", "obj"];
+
+/// One input of target `target` (one of [`TARGETS`]), as raw bytes:
+/// * `scene`, `spec`: the text (bytes that are not UTF-8 are skipped); OBJ paths of a scene
+///   resolve in `fixtures` (`fuzz/fixtures/`);
+/// * `words`: bytes 0 and 1 the frame memory's width and height (1 + b % 64), bytes 2 and 3
+///   two slice lengths (1 + 5 b and 1 + b clocks), then the words, 8 bytes each,
+///   little-endian (a short last word padded with zeros);
+/// * `obj`: byte 0 the flags of [`obj_scene_text`], then the OBJ file, written to `scratch`.
+pub fn run(target: &str, data: &[u8], fixtures: &Path, scratch: &Path) {
+    match target {
+        "scene" => {
+            if let Ok(text) = std::str::from_utf8(data) {
+                scene_text(text, fixtures);
+            }
+        }
+        "spec" => {
+            if let Ok(text) = std::str::from_utf8(data) {
+                spec_text(text);
+            }
+        }
+        "words" => {
+            if data.len() < 4 {
+                return;
+            }
+            let mem = (1 + u32::from(data[0]) % 64, 1 + u32::from(data[1]) % 64);
+            let slices = [1 + u64::from(data[2]) * 5, 1 + u64::from(data[3])];
+            let w: Vec<u64> = data[4..]
+                .chunks(8)
+                .map(|c| {
+                    let mut b = [0u8; 8];
+                    b[..c.len()].copy_from_slice(c);
+                    u64::from_le_bytes(b)
+                })
+                .collect();
+            words(mem, &w, &slices);
+        }
+        "obj" => {
+            if let Some((&flags, obj)) = data.split_first() {
+                obj_bytes(obj, flags, scratch);
+            }
+        }
+        other => panic!("no fuzz target `{other}`, expected one of {TARGETS:?}"),
+    }
+}
 
 /// Largest procedural counts a fuzzed scene may ask for. The parser accepts up to 2^22
 /// triangles a mesh (seconds and gigabytes per input); the harness keeps to inputs that cost
