@@ -13,8 +13,14 @@ use std::sync::{Once, OnceLock};
 
 fn dir() -> &'static Path {
     static DIR: OnceLock<tempfile::TempDir> = OnceLock::new();
-    DIR.get_or_init(|| tempfile::tempdir().expect("a temporary directory"))
-        .path()
+    // In memory where there is a /dev/shm: rewriting a file on ext4 flushes it (auto_da_alloc),
+    // a few milliseconds an input.
+    DIR.get_or_init(|| {
+        tempfile::tempdir_in("/dev/shm")
+            .or_else(|_| tempfile::tempdir())
+            .expect("a temporary directory")
+    })
+    .path()
 }
 
 fn let_tobj_unwind() {

@@ -31,6 +31,8 @@ pub const OBJ_FILE: &str = "fuzz.obj";
 /// Clocks a run of fuzzed words may take before the driver hands back (a bound on the work
 /// one input costs; a stream that long is cut, the states still compared).
 pub const MAX_CLOCKS: u64 = 1 << 16;
+/// Slices a run is compared after, at most (the last runs to the end or to [`MAX_CLOCKS`]).
+pub const MAX_SLICES: usize = 64;
 
 /// The cargo-fuzz targets, by the name of their directory under `fuzz/seeds/`.
 pub const TARGETS: [&str; 4] = ["scene", "spec", "words", "obj"];
@@ -230,9 +232,9 @@ pub fn words(mem: (u32, u32), words: &[u64], slices: &[u64]) {
     }
 }
 
-/// `words` run through a chip of `spec` three ways in the same slices (cycled), at most
-/// [`MAX_CLOCKS`] clocks: the fast path as `Driver::run` picks it, its portable build, and
-/// clock by clock. After every slice the three states (and snapshots) must be equal, as
+/// `words` run through a chip of `spec` three ways in the same slices (cycled, at most
+/// [`MAX_SLICES`] of them), at most [`MAX_CLOCKS`] clocks: the fast path as `Driver::run`
+/// picks it, its portable build, and clock by clock. After every slice the three states (and snapshots) must be equal, as
 /// `tests/fast_path.rs` checks on real streams.
 pub fn agree(spec: &Spec, (w, h): (u32, u32), words: &[u64], slices: &[u64]) {
     let mut fast = (Chip::new(spec, w, h), Driver::new(words));
@@ -240,7 +242,12 @@ pub fn agree(spec: &Spec, (w, h): (u32, u32), words: &[u64], slices: &[u64]) {
     let mut stepped = (Chip::new(spec, w, h), Driver::new(words));
     let mut left = MAX_CLOCKS;
     for (i, &n) in slices.iter().cycle().enumerate() {
-        let n = n.clamp(1, left);
+        // After MAX_SLICES slices the rest in one (each comparison costs the whole state).
+        let n = if i + 1 < MAX_SLICES {
+            n.clamp(1, left)
+        } else {
+            left
+        };
         left -= n;
         let done = stepped.1.run_stepped(&mut stepped.0, &mut NoProbe, n);
         for (run, build) in [(&mut fast, "fast path"), (&mut portable, "portable")] {

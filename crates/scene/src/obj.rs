@@ -34,6 +34,7 @@ pub(crate) fn load(
     })?;
     let bad =
         |msg: String| SceneError::field_err(file, &path_field, format!("`{}`: {msg}", def.path));
+    face_indices_in_range(&bytes).map_err(bad)?;
     // `..Default::default()` stays: tobj features enabled elsewhere in the workspace add fields.
     #[allow(clippy::needless_update)]
     let options = tobj::LoadOptions {
@@ -161,6 +162,37 @@ pub(crate) fn load(
     Ok((mesh, warnings))
 }
 
+/// Refuse a face index that cannot name an element: there are no more vertices, texture
+/// coordinates or normals than lines. tobj checks a vertex index but multiplies a texture or
+/// normal index unchecked (tobj 4.0.5 `lib.rs` 852, 860): in release a huge one wraps to another
+/// element's (a wrong normal, accepted), with overflow checks it panics. Found by the fuzz
+/// harness (`fuzz/regressions/obj/`). Lines and tokens split as tobj splits them.
+fn face_indices_in_range(bytes: &[u8]) -> Result<(), String> {
+    let lines = bytes.split(|&b| b == b'\n').count() as i64;
+    for (n, line) in bytes.split(|&b| b == b'\n').enumerate() {
+        let Ok(line) = std::str::from_utf8(line) else {
+            continue;
+        };
+        let mut words = line.split_whitespace();
+        if !matches!(words.next(), Some("f" | "l")) {
+            continue;
+        }
+        for w in words {
+            let out = w
+                .split('/')
+                .filter_map(|i| i.parse::<i64>().ok())
+                .any(|i| i.unsigned_abs() > lines as u64);
+            if out {
+                return Err(format!(
+                    "line {}: face index `{w}` out of range (the file has {lines} lines)",
+                    n + 1
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The file's normals where it has them, computed smooth normals elsewhere (or everywhere
 /// with `smooth_normals`), with warnings naming the file.
 fn file_or_smooth(
@@ -194,5 +226,50 @@ fn file_or_smooth(
             .zip(&computed)
             .map(|(f, c)| f.or(*c))
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::face_indices_in_range;
+
+    #[test]
+    fn a_face_index_past_the_file_is_refused() {
+        let ok = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 -1/-1/-1\n";
+        assert_eq!(face_indices_in_range(ok), Ok(()));
+        // The fuzz finding: a texture index whose double overflows (tobj 4.0.5 line 852).
+        let vt = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/9223372036854775807 2/1 3/1\n";
+        assert_eq!(
+            face_indices_in_range(vt),
+            Err(
+                "line 5: face index `1/9223372036854775807` out of range (the file has 6 lines)"
+                    .to_string()
+            )
+        );
+        let vn = b"v 0 0 0\nf 1//6148914691236517206 1 1";
+        assert!(face_indices_in_range(vn).is_err());
+        let negative = b"v 0 0 0\nf -3 1 1";
+        assert!(face_indices_in_range(negative).is_err());
+    }
+
+    #[test]
+    fn the_loader_refuses_it_with_the_line() {
+        // Through the scene parser: in release tobj would wrap the index instead.
+        let dir = std::env::temp_dir().join(format!("shadelsi-obj-index-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nvn 0 1 0\n\
+                   f 1//6148914691236517207 2//1 3//1\n";
+        std::fs::write(dir.join("m.obj"), obj).unwrap();
+        let scene = r#"{"width": 8, "height": 8, "light": {"direction": [0, 0, 1]},
+                        "meshes": [{"obj": {"path": "m.obj"}}]}"#;
+        let e = crate::parse(scene, "s.json", &dir)
+            .map(|_| ())
+            .unwrap_err()
+            .to_string();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert!(
+            e.contains("line 6: face index `1//6148914691236517207` out of range"),
+            "{e}"
+        );
     }
 }
