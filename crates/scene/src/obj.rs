@@ -162,32 +162,49 @@ pub(crate) fn load(
     Ok((mesh, warnings))
 }
 
-/// Refuse a face index that cannot name an element: there are no more vertices, texture
-/// coordinates or normals than lines. tobj checks a vertex index but multiplies a texture or
-/// normal index unchecked (tobj 4.0.5 `lib.rs` 852, 860): in release a huge one wraps to another
-/// element's (a wrong normal, accepted), with overflow checks it panics. Found by the fuzz
+/// Refuse a face index that cannot name an element: a positive one past the file's line count
+/// (there are no more vertices, texture coordinates or normals than lines), a negative
+/// (relative) one before the first element of its kind so far. tobj checks a vertex index but
+/// multiplies a texture or normal index unchecked (tobj 4.0.5 `lib.rs` 852, 860; a relative
+/// index before the first becomes a huge one): in release a wrapped index names another
+/// element (a wrong normal, accepted), with overflow checks it panics. Found by the fuzz
 /// harness (`fuzz/regressions/obj/`). Lines and tokens split as tobj splits them.
 fn face_indices_in_range(bytes: &[u8]) -> Result<(), String> {
-    let lines = bytes.split(|&b| b == b'\n').count() as i64;
+    let lines = bytes.split(|&b| b == b'\n').count() as u64;
+    // Vertices, texture coordinates and normals so far, in the order of a face's index.
+    let mut seen = [0u64; 3];
     for (n, line) in bytes.split(|&b| b == b'\n').enumerate() {
         let Ok(line) = std::str::from_utf8(line) else {
             continue;
         };
         let mut words = line.split_whitespace();
-        if !matches!(words.next(), Some("f" | "l")) {
-            continue;
-        }
-        for w in words {
-            let out = w
-                .split('/')
-                .filter_map(|i| i.parse::<i64>().ok())
-                .any(|i| i.unsigned_abs() > lines as u64);
-            if out {
-                return Err(format!(
-                    "line {}: face index `{w}` out of range (the file has {lines} lines)",
-                    n + 1
-                ));
+        match words.next() {
+            Some("v") => seen[0] += 1,
+            Some("vt") => seen[1] += 1,
+            Some("vn") => seen[2] += 1,
+            Some("f" | "l") => {
+                for w in words {
+                    let out = w
+                        .split('/')
+                        .enumerate()
+                        .any(|(k, i)| match i.parse::<i64>() {
+                            Ok(i) if i < 0 => i.unsigned_abs() > seen.get(k).copied().unwrap_or(0),
+                            Ok(i) => i.unsigned_abs() > lines,
+                            Err(_) => false,
+                        });
+                    if out {
+                        return Err(format!(
+                            "line {}: face index `{w}` out of range (the file has {lines} lines; \
+                             {} vertices, {} texture coordinates and {} normals before it)",
+                            n + 1,
+                            seen[0],
+                            seen[1],
+                            seen[2]
+                        ));
+                    }
+                }
             }
+            _ => {}
         }
     }
     Ok(())
@@ -242,7 +259,8 @@ mod tests {
         assert_eq!(
             face_indices_in_range(vt),
             Err(
-                "line 5: face index `1/9223372036854775807` out of range (the file has 6 lines)"
+                "line 5: face index `1/9223372036854775807` out of range (the file has 6 \
+                 lines; 3 vertices, 1 texture coordinates and 0 normals before it)"
                     .to_string()
             )
         );
@@ -250,6 +268,13 @@ mod tests {
         assert!(face_indices_in_range(vn).is_err());
         let negative = b"v 0 0 0\nf -3 1 1";
         assert!(face_indices_in_range(negative).is_err());
+        // A relative normal index before the first normal (tobj 4.0.5 line 860).
+        let before = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//-2 3//1\n";
+        assert!(face_indices_in_range(before).is_err());
+        assert_eq!(
+            face_indices_in_range(b"v 0 0 0\nvn 0 0 1\nf -1//-1 1//1 1//1"),
+            Ok(())
+        );
     }
 
     #[test]
