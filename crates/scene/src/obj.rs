@@ -34,6 +34,7 @@ pub(crate) fn load(
     })?;
     let bad =
         |msg: String| SceneError::field_err(file, &path_field, format!("`{}`: {msg}", def.path));
+    face_indices_in_range(&bytes).map_err(bad)?;
     // `..Default::default()` stays: tobj features enabled elsewhere in the workspace add fields.
     #[allow(clippy::needless_update)]
     let options = tobj::LoadOptions {
@@ -161,6 +162,54 @@ pub(crate) fn load(
     Ok((mesh, warnings))
 }
 
+/// Refuse a face index that cannot name an element: a positive one past the file's line count
+/// (there are no more vertices, texture coordinates or normals than lines), a negative
+/// (relative) one before the first element of its kind so far. tobj checks a vertex index but
+/// multiplies a texture or normal index unchecked (tobj 4.0.5 `lib.rs` 852, 860; a relative
+/// index before the first becomes a huge one): in release a wrapped index names another
+/// element (a wrong normal, accepted), with overflow checks it panics. Found by the fuzz
+/// harness (`fuzz/regressions/obj/`). Lines and tokens split as tobj splits them.
+fn face_indices_in_range(bytes: &[u8]) -> Result<(), String> {
+    let lines = bytes.split(|&b| b == b'\n').count() as u64;
+    // Vertices, texture coordinates and normals so far, in the order of a face's index.
+    let mut seen = [0u64; 3];
+    for (n, line) in bytes.split(|&b| b == b'\n').enumerate() {
+        let Ok(line) = std::str::from_utf8(line) else {
+            continue;
+        };
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("v") => seen[0] += 1,
+            Some("vt") => seen[1] += 1,
+            Some("vn") => seen[2] += 1,
+            Some("f" | "l") => {
+                for w in words {
+                    let out = w
+                        .split('/')
+                        .enumerate()
+                        .any(|(k, i)| match i.parse::<i64>() {
+                            Ok(i) if i < 0 => i.unsigned_abs() > seen.get(k).copied().unwrap_or(0),
+                            Ok(i) => i.unsigned_abs() > lines,
+                            Err(_) => false,
+                        });
+                    if out {
+                        return Err(format!(
+                            "line {}: face index `{w}` out of range (the file has {lines} lines; \
+                             {} vertices, {} texture coordinates and {} normals before it)",
+                            n + 1,
+                            seen[0],
+                            seen[1],
+                            seen[2]
+                        ));
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
 /// The file's normals where it has them, computed smooth normals elsewhere (or everywhere
 /// with `smooth_normals`), with warnings naming the file.
 fn file_or_smooth(
@@ -194,5 +243,58 @@ fn file_or_smooth(
             .zip(&computed)
             .map(|(f, c)| f.or(*c))
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::face_indices_in_range;
+
+    #[test]
+    fn a_face_index_past_the_file_is_refused() {
+        let ok = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\nf 1/1/1 2/1/1 -1/-1/-1\n";
+        assert_eq!(face_indices_in_range(ok), Ok(()));
+        // The fuzz finding: a texture index whose double overflows (tobj 4.0.5 line 852).
+        let vt = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/9223372036854775807 2/1 3/1\n";
+        assert_eq!(
+            face_indices_in_range(vt),
+            Err(
+                "line 5: face index `1/9223372036854775807` out of range (the file has 6 \
+                 lines; 3 vertices, 1 texture coordinates and 0 normals before it)"
+                    .to_string()
+            )
+        );
+        let vn = b"v 0 0 0\nf 1//6148914691236517206 1 1";
+        assert!(face_indices_in_range(vn).is_err());
+        let negative = b"v 0 0 0\nf -3 1 1";
+        assert!(face_indices_in_range(negative).is_err());
+        // A relative normal index before the first normal (tobj 4.0.5 line 860).
+        let before = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//-2 3//1\n";
+        assert!(face_indices_in_range(before).is_err());
+        assert_eq!(
+            face_indices_in_range(b"v 0 0 0\nvn 0 0 1\nf -1//-1 1//1 1//1"),
+            Ok(())
+        );
+    }
+
+    #[test]
+    fn the_loader_refuses_it_with_the_line() {
+        // Through the scene parser: in release tobj would wrap the index instead.
+        let dir = std::env::temp_dir().join(format!("shadelsi-obj-index-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nvn 0 1 0\n\
+                   f 1//6148914691236517207 2//1 3//1\n";
+        std::fs::write(dir.join("m.obj"), obj).unwrap();
+        let scene = r#"{"width": 8, "height": 8, "light": {"direction": [0, 0, 1]},
+                        "meshes": [{"obj": {"path": "m.obj"}}]}"#;
+        let e = crate::parse(scene, "s.json", &dir)
+            .map(|_| ())
+            .unwrap_err()
+            .to_string();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert!(
+            e.contains("line 6: face index `1//6148914691236517207` out of range"),
+            "{e}"
+        );
     }
 }
