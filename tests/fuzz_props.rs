@@ -126,15 +126,13 @@ fn vec3(lo: f64, hi: f64) -> impl Strategy<Value = Value> {
 }
 
 /// A material within the documented ranges where the chip keeps 1 LSB (docs/scene-format.md,
-/// Materials): shininess 0 or 1..=256 with specular up to 1.
-///
-/// Known finding kept outside (issue 18, owned by h18a): `diffuse` 9 or more overflows
-/// channel d and the image is wrong with exit 0; `ambient`, `diffuse` stay below 2 here. Widen
-/// when the material validation is merged.
+/// Materials): shininess 0 or 1..=256 with specular up to 1, and diffuse + specular within
+/// what channel d holds (8.03 on the built-in spec; the loader refuses more, a test of its own
+/// in tests/spec_validation.rs).
 fn material() -> impl Strategy<Value = Value> {
     (
         0.0..3.0f64,
-        0.0..16.0f64,
+        0.0..7.0f64,
         prop_oneof![Just(0.0), 0.0..1.0f64],
         prop_oneof![Just(0.0), 1.0..=256.0f64],
     )
