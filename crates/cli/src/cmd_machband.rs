@@ -34,7 +34,14 @@ pub struct Args {
 /// Parse `all` or a comma-separated method list.
 pub fn parse_methods(s: &str) -> Result<Vec<RefMethod>> {
     if s.trim() == "all" {
-        return Ok(RefMethod::all());
+        // kai-adaptive in the list carries the --adaptive-* bound, as when it is named.
+        return Ok(RefMethod::all()
+            .into_iter()
+            .map(|m| match m {
+                RefMethod::Same(m) => RefMethod::Same(crate::common::with_bound(m)),
+                p => p,
+            })
+            .collect());
     }
     let v: Vec<RefMethod> = s
         .split(',')

@@ -168,6 +168,45 @@ fn machband_table_and_json() {
     assert_eq!(code(&o), 2, "{}", text(&o));
 }
 
+/// `--methods all` carries the --adaptive-* bound into its kai-adaptive row: a zero bound
+/// draws kai-cubic, so the two rows agree, and the default bound's row differs.
+#[test]
+fn machband_all_carries_the_adaptive_bound() {
+    let rows = |extra: &[&str]| {
+        let mut args = vec!["machband", "--scene", "torus", "--json"];
+        args.extend_from_slice(extra);
+        let o = shadelsi(&args);
+        assert_eq!(code(&o), 0, "{}", text(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+        let row = |name: &str| {
+            v["rows"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|r| r["method"] == name)
+                .unwrap_or_else(|| panic!("no {name} row"))
+                .clone()
+        };
+        (row("kai-adaptive"), row("kai-cubic"))
+    };
+    let zero = [
+        "--adaptive-bound",
+        "0",
+        "--adaptive-mean",
+        "0",
+        "--adaptive-edge",
+        "0",
+    ];
+    let (adaptive, cubic) = rows(&zero);
+    let strip = |mut r: serde_json::Value| {
+        r.as_object_mut().unwrap().remove("method");
+        r
+    };
+    assert_eq!(strip(adaptive), strip(cubic.clone()));
+    let (adaptive, _) = rows(&[]);
+    assert_ne!(strip(adaptive), strip(cubic));
+}
+
 #[test]
 fn sweep_writes_a_plot() {
     let dir = tempfile::tempdir().unwrap();
