@@ -289,17 +289,22 @@ impl Params {
             adders,
             signals,
         };
-        // The signals the model traces must have the widths the RTL registers have.
-        for s in &p.signals {
-            let w = p.signal_width(&s.name)?;
+        p.check_signal_widths()?;
+        Ok(p)
+    }
+
+    /// The signals the model traces must have the widths the RTL registers have.
+    fn check_signal_widths(&self) -> Result<(), RtlError> {
+        for s in &self.signals {
+            let w = self.signal_width(&s.name)?;
             if w != s.width {
-                return bad(format!(
+                return Err(RtlError::Unsupported(format!(
                     "signal {}: the model traces {} bits, the RTL has {w}",
                     s.name, s.width
-                ));
+                )));
             }
         }
-        Ok(p)
+        Ok(())
     }
 
     /// True when some command of some mode loads `t`.
