@@ -217,7 +217,13 @@ pub enum SetupError {
 impl std::fmt::Display for SetupError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            SetupError::NoMode(m) => write!(f, "the hw-spec mode table has no mode for method {m}"),
+            SetupError::NoMode(m) => {
+                write!(f, "field `modes`: no mode lists method {m} in its `methods`")?;
+                if *m == Method::KaiCubic {
+                    write!(f, " (kai-adaptive needs one too: it measures against kai-cubic)")?;
+                }
+                Ok(())
+            }
             SetupError::NoPowerTable { method, material } => write!(
                 f,
                 "material {material} has a specular term, and no mode of the hw-spec with the power table (specular_table) lists method {method}: its highlights cannot be drawn"
