@@ -3,16 +3,17 @@
 
 use crate::chip::Cfg;
 use crate::state::{Counters, Pipe, Stage2};
-use shadelsi_spec::{Mode, CHANNELS, MAX_MODES, MAX_PHASES, REGS_PER_CHANNEL};
+use shadelsi_spec::{
+    step_registers, wrap_add, Mode, CHANNELS, MAX_MODES, MAX_PHASES, REGS_PER_CHANNEL,
+};
 
 /// A mode compiled for the hot loop.
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct CMode {
     pub(crate) defined: bool,
     pub(crate) phases: u8,
-    /// Per phase and channel: the bit mask of registers (f = bit 0 .. D2 = bit 2) that take
-    /// their next difference: the spec's adder list of the phase (which allows only
-    /// `r += next(r)` within one channel, each register at most once a phase).
+    /// Per phase and channel: the bit mask of registers that take their next difference
+    /// ([`Mode::step_masks`]).
     pub(crate) steps: [[u8; CHANNELS]; MAX_PHASES],
     pub(crate) specular: bool,
 }
@@ -21,15 +22,12 @@ pub(crate) struct CMode {
 pub(crate) fn compile_modes(modes: &[Mode]) -> [CMode; MAX_MODES] {
     let mut cmodes = [CMode::default(); MAX_MODES];
     for m in modes {
-        let c = &mut cmodes[m.code as usize];
-        c.defined = true;
-        c.phases = m.phases.len() as u8;
-        c.specular = m.specular_table;
-        for (pi, p) in m.phases.iter().enumerate() {
-            for (d, _) in p {
-                c.steps[pi][d.chan as usize] |= 1 << d.idx;
-            }
-        }
+        cmodes[m.code as usize] = CMode {
+            defined: true,
+            phases: m.phases.len() as u8,
+            steps: m.step_masks(),
+            specular: m.specular_table,
+        };
     }
     cmodes
 }
@@ -73,35 +71,16 @@ pub(crate) fn stage1(p: &mut Pipe, cfg: &Cfg, c: &mut Counters) {
     }
 }
 
-/// One channel's adders: `r[i] += r[i + 1]` for every bit i of `mask`, old values on the
-/// right-hand side (ascending order makes the in-place update read them before they change).
+/// One channel's adders ([`step_registers`], which the setup's pixel prediction shares), with
+/// the masks of the built-in modes dispatched to their own compiled copies (runtime masks in
+/// the clock-by-clock loop).
 #[inline(always)]
 pub(crate) fn step_channel(r: &mut [i64], mask: u8, sh: u32) {
     match mask {
         0 => {}
-        0b001 => r[0] = wrap_add(r[0], r[1], sh),
-        0b011 => {
-            r[0] = wrap_add(r[0], r[1], sh);
-            r[1] = wrap_add(r[1], r[2], sh);
-        }
-        0b111 => {
-            r[0] = wrap_add(r[0], r[1], sh);
-            r[1] = wrap_add(r[1], r[2], sh);
-            r[2] = wrap_add(r[2], r[3], sh);
-        }
-        _ => {
-            for i in 0..REGS_PER_CHANNEL - 1 {
-                if mask & (1 << i) != 0 {
-                    r[i] = wrap_add(r[i], r[i + 1], sh);
-                }
-            }
-        }
+        0b001 => step_registers(r, 0b001, sh),
+        0b011 => step_registers(r, 0b011, sh),
+        0b111 => step_registers(r, 0b111, sh),
+        _ => step_registers(r, mask, sh),
     }
-}
-
-/// One adder of the array: two's-complement sum of two registers at width `64 - sh`, wrapping
-/// (the carry out of the top bit is dropped). `sh` is `64 - width`.
-#[inline(always)]
-pub fn wrap_add(a: i64, b: i64, sh: u32) -> i64 {
-    (a.wrapping_add(b) << sh) >> sh
 }

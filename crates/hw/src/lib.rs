@@ -36,13 +36,13 @@ mod span_queue;
 mod state;
 mod writer;
 
-pub use array::wrap_add;
 pub use chip::Chip;
 pub use decoder::words_left_bits;
 pub(crate) use decoder::Dec;
 pub use driver::{pixels_per_clock, run, Driver, RunResult};
 pub use fast::fast_path_build;
 pub use fifo::BusIn;
+pub use shadelsi_spec::wrap_add;
 pub use signals::{Signal, SignalId};
 pub use state::{ChipState, Counters, Status};
 

@@ -16,7 +16,7 @@ use crate::{ambient_value, choose_mode, power_table, Encoder, SetupError};
 use rayon::prelude::*;
 use shadelsi_raster::{Coverage, Span};
 use shadelsi_scene::{Material, ScreenScene};
-use shadelsi_spec::{Mode, OutputShifts, Spec};
+use shadelsi_spec::{step_registers, Mode, OutputShifts, Spec};
 
 /// How far a triangle may be from kai-cubic: its pixels at most `max` LSB at any pixel and at
 /// most `mean_milli` thousandths of an LSB on average over the triangle's pixels; its float
@@ -383,36 +383,20 @@ pub(crate) struct OutputRule<'a> {
 }
 
 impl OutputRule<'_> {
-    /// The pixel of registers f_d and f_s: diffuse tap max(0, f_d) saturated, the power table
-    /// interpolated at clamp(f_s) when the mode has it, ambient added, rounded, saturated.
+    /// The pixel of registers f_d and f_s: the output stage's arithmetic as the hw model
+    /// computes it ([`OutputShifts::shade`]).
     fn pixel(&self, fd: i64, fs: i64) -> u8 {
-        let o = self.out;
-        let tap = if fd < 0 {
-            0
-        } else {
-            (fd >> o.fd_shift).min(o.tap_max)
-        };
-        let mut spec = 0i64;
-        if self.specular {
-            let t = (((fs >> o.fs_shift) + 1) >> 1).clamp(0, o.table_max << o.interp);
-            let i = (t >> o.interp) as usize;
-            let e0 = i64::from(self.table[i]);
-            let w = t & ((1 << o.interp) - 1);
-            spec = if o.interp == 0 || w == 0 {
-                e0
-            } else {
-                let e1 = i64::from(self.table[i + 1]);
-                e0 + (((e1 - e0) * w + (1 << (o.interp - 1))) >> o.interp)
-            };
-        }
-        let sum = i64::from(self.ambient) + tap + (spec << o.table_shift);
-        (((sum + i64::from(o.half)) >> o.out_shift) as u32).min(o.pix_max) as u8
+        let (_, _, pix) = self
+            .out
+            .shade(self.table, self.ambient, fd, fs, self.specular);
+        pix
     }
 }
 
 /// The pixels the chip draws from `spans` in `mode`: each span's registers give a pixel, then
-/// every register of the mode's channels takes its next difference (wrapping at the channel's
-/// width, `sh` = 64 - width), as the array's adders do over a pixel's clocks.
+/// over the pixel's clocks every register the mode's phase steps takes its next difference
+/// (wrapping at the channel's width, `sh` = 64 - width), as the array's adders do
+/// ([`step_registers`] on [`Mode::step_masks`], shared with the hw model).
 pub(crate) fn chip_pixels(
     mode: &Mode,
     sh: [u32; 2],
@@ -420,17 +404,15 @@ pub(crate) fn chip_pixels(
     spans: &[RawSpan],
     out: &mut Vec<u8>,
 ) {
-    let deg = mode.degree as usize;
-    let on = [0u8, 1].map(|c| mode.channels.contains(&c));
+    let masks = mode.step_masks();
+    let phases = &masks[..mode.phases.len()];
     for s in spans {
         let mut r = s.regs;
         for _ in 0..s.count {
             out.push(rule.pixel(r[0][0], r[1][0]));
-            for c in 0..2 {
-                if on[c] {
-                    for i in 0..deg {
-                        r[c][i] = (r[c][i].wrapping_add(r[c][i + 1]) << sh[c]) >> sh[c];
-                    }
+            for m in phases {
+                for c in 0..2 {
+                    step_registers(&mut r[c], m[c], sh[c]);
                 }
             }
         }

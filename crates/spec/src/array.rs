@@ -49,6 +49,25 @@ pub const CHANNEL_NAMES: [&str; CHANNELS] = ["d", "s"];
 /// Register names within a channel.
 pub const REG_NAMES: [&str; REGS_PER_CHANNEL] = ["f", "d1", "d2", "d3"];
 
+/// One adder of the array: two's-complement sum of two registers at width `64 - sh`, wrapping
+/// (the carry out of the top bit is dropped). `sh` is `64 - width`.
+#[inline(always)]
+pub fn wrap_add(a: i64, b: i64, sh: u32) -> i64 {
+    (a.wrapping_add(b) << sh) >> sh
+}
+
+/// One channel's adders in one clock: `r[i] += r[i + 1]` for every bit i of `mask` (a mode's
+/// [`crate::Mode::step_masks`]), old values on the right-hand side (ascending order reads each
+/// addend before it changes), each sum wrapping at width `64 - sh`.
+#[inline(always)]
+pub fn step_registers(r: &mut [i64], mask: u8, sh: u32) {
+    for i in 0..REGS_PER_CHANNEL - 1 {
+        if mask & (1 << i) != 0 {
+            r[i] = wrap_add(r[i], r[i + 1], sh);
+        }
+    }
+}
+
 impl RegId {
     /// Index into the flat register file (`chan * 4 + idx`).
     pub fn flat(&self) -> usize {

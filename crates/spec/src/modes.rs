@@ -1,7 +1,7 @@
 //! The mode table: per mode its code, channels, polynomial degree, the adder schedule of
 //! each clock phase, and the registers its TRI and SPAN commands load.
 
-use crate::{RegId, Spec, CHANNEL_NAMES};
+use crate::{RegId, Spec, CHANNELS, CHANNEL_NAMES};
 use serde::{Deserialize, Serialize};
 
 /// One entry of the mode table.
@@ -90,6 +90,18 @@ pub struct Mode {
 impl Mode {
     pub fn clocks_per_pixel(&self) -> u32 {
         self.phases.len() as u32
+    }
+    /// Per phase and channel: the bit mask of registers (f = bit 0 .. D2 = bit 2) that take
+    /// their next difference ([`crate::step_registers`]); the validator allows only `r +=
+    /// next(r)` within one channel, each register at most once a phase.
+    pub fn step_masks(&self) -> [[u8; CHANNELS]; MAX_PHASES] {
+        let mut steps = [[0; CHANNELS]; MAX_PHASES];
+        for (pi, p) in self.phases.iter().enumerate() {
+            for (d, _) in p {
+                steps[pi][d.chan as usize] |= 1 << d.idx;
+            }
+        }
+        steps
     }
     /// Distinct adders used (the widest phase).
     pub fn adders_used(&self) -> usize {

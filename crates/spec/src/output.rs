@@ -88,7 +88,80 @@ pub struct OutputShifts {
     pub zq_max: i64,
 }
 
+/// The output stage's arithmetic, defined once for the hw model (its stages and its left-aligned
+/// kernel, with [`OutputShifts::aligned`]) and for the setup's prediction of the chip's pixels.
+/// (`max` then `min` rather than `clamp`, which would check its bounds' order every pixel.)
 impl OutputShifts {
+    /// The diffuse tap of f_d: max(0, f_d) at `output.frac` fraction bits, saturated at
+    /// `tap_max`.
+    #[inline(always)]
+    pub fn diffuse_tap(&self, fd: i64) -> i64 {
+        (fd >> self.fd_shift).max(0).min(self.tap_max)
+    }
+    /// The power table's address of f_s: `interp` fraction bits below `table_max`, rounded.
+    #[inline(always)]
+    pub fn table_address(&self, fs: i64) -> i64 {
+        ((fs >> self.fs_shift) + 1) >> 1
+    }
+    /// The power table at address `t`: clamped to `0..=table_max << interp`, the entry at
+    /// `i = t >> interp` interpolated toward entry i + 1 by the weight `w = t mod 2^interp`,
+    /// `e_i + round_half_up((e_(i+1) - e_i) w / 2^interp)` (the two entries are in the
+    /// table's two banks, read in the same clock). Returns (i, the entry).
+    #[inline(always)]
+    pub fn table_entry(&self, table: &[u32], t: i64) -> (u32, u32) {
+        let interp = self.interp;
+        let t = t.max(0).min(self.table_max << interp);
+        let i = (t >> interp) as usize;
+        let e0 = table[i];
+        if interp == 0 {
+            return (i as u32, e0);
+        }
+        let w = t & ((1 << interp) - 1);
+        if w == 0 {
+            return (i as u32, e0);
+        }
+        let e1 = table[i + 1] as i64;
+        let d = ((e1 - e0 as i64) * w + (1 << (interp - 1))) >> interp;
+        (i as u32, (e0 as i64 + d) as u32)
+    }
+    /// The ambient register plus the rounding half: the part of the output sum fixed for a
+    /// span (a loop over pixels computes it once).
+    #[inline(always)]
+    pub fn pixel_base(&self, ambient: u32) -> i64 {
+        ambient as i64 + self.half as i64
+    }
+    /// The pixel of the sum `base` ([`Self::pixel_base`]) + diffuse tap + table entry:
+    /// rounded (the half is in `base`) and saturated.
+    #[inline(always)]
+    pub fn pixel(&self, base: i64, tap: i64, entry: u32) -> u8 {
+        let sum = base + tap + ((entry as i64) << self.table_shift);
+        ((sum >> self.out_shift) as u32).min(self.pix_max) as u8
+    }
+    /// The z-buffer key of z: its top `zbuf_bits` fraction bits, saturated.
+    #[inline(always)]
+    pub fn zbuf_key(&self, z: i64) -> u32 {
+        (z >> self.z_shift).max(0).min(self.zq_max) as u32
+    }
+    /// The output stage on f_d and f_s: (table address, table entry, pixel); with no
+    /// `specular` table term the address and entry are 0.
+    #[inline(always)]
+    pub fn shade(
+        &self,
+        table: &[u32],
+        ambient: u32,
+        fd: i64,
+        fs: i64,
+        specular: bool,
+    ) -> (u32, u32, u8) {
+        let (idx, entry) = if specular {
+            self.table_entry(table, self.table_address(fs))
+        } else {
+            (0, 0)
+        };
+        let pix = self.pixel(self.pixel_base(ambient), self.diffuse_tap(fd), entry);
+        (idx, entry, pix)
+    }
+
     /// The same for registers held left-aligned in 64 bits (a register of width w as
     /// `value << (64 - w)`): each right shift plus its register's alignment, at most 63 (an
     /// arithmetic shift by 63 leaves only the sign, as two shifts adding to 64 or more do).

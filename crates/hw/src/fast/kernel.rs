@@ -1,12 +1,12 @@
 //! The untraced array kernel: many clocks of one span on scalar locals, with the same results
 //! as the stage functions of the clock (`array`, `output`, `writer`) clock by clock.
 
-use crate::array::{step_channel, wrap_add};
+use crate::array::step_channel;
 use crate::chip::Cfg;
 use crate::output::output;
 use crate::state::{Counters, Pipe, Stage2, Stage3};
 use crate::writer::{write_pixel, Mem};
-use shadelsi_spec::{OutputShifts, REGS_PER_CHANNEL};
+use shadelsi_spec::{step_registers, wrap_add, OutputShifts, REGS_PER_CHANNEL};
 
 include!(concat!(env!("OUT_DIR"), "/builtin_aligned.rs"));
 
@@ -315,14 +315,13 @@ impl Aligned {
             sh_s: cfg.reg_sh[REGS_PER_CHANNEL],
             sh_z: cfg.z_sh,
             k: cfg.aligned,
-            base: ambient as i64 + cfg.aligned.half as i64,
+            base: cfg.aligned.pixel_base(ambient),
         }
     }
 
     /// [`output`] of left-aligned f_d, f_s and z: the pixel and the z-buffer key. `SPEC`: the
     /// mode adds the power table's entry. `BUILTIN`: the constants are the built-in spec's
-    /// ([`BUILTIN_ALIGNED`], which the caller has checked), compiled in. (`max` then `min`
-    /// rather than `clamp`, which would check its bounds' order every pixel.)
+    /// ([`BUILTIN_ALIGNED`], which the caller has checked), compiled in.
     #[inline(always)]
     fn shade<const SPEC: bool, const BUILTIN: bool>(
         &self,
@@ -332,17 +331,13 @@ impl Aligned {
         z: i64,
     ) -> (u8, u32) {
         let k = if BUILTIN { BUILTIN_ALIGNED } else { self.k };
-        // `(fd >> fd_shift).min(tap_max)` when fd is not negative, else 0.
-        let tap = (fd >> k.fd_shift).max(0).min(k.tap_max);
         let specv = if SPEC {
-            let t = ((fs >> k.fs_shift) + 1) >> 1;
-            crate::output::table_lookup(table, t, k.table_max, k.interp).1
+            k.table_entry(table, k.table_address(fs)).1
         } else {
             0
         };
-        let sum = self.base + tap + ((specv as i64) << k.table_shift);
-        let pix = ((sum >> k.out_shift) as u32).min(k.pix_max) as u8;
-        let zq = (z >> k.z_shift).max(0).min(k.zq_max) as u32;
+        let pix = k.pixel(self.base, k.diffuse_tap(fd), specv);
+        let zq = k.zbuf_key(z);
         (pix, zq)
     }
 }
@@ -351,11 +346,7 @@ impl Aligned {
 /// width is the native wrap of 64 bits. The same masks as [`step_channel`].
 #[inline(always)]
 fn step_aligned(r: &mut [i64; 4], mask: u8) {
-    for i in 0..REGS_PER_CHANNEL - 1 {
-        if mask & (1 << i) != 0 {
-            r[i] = r[i].wrapping_add(r[i + 1]);
-        }
-    }
+    step_registers(r, mask, 0);
 }
 
 /// Shade and write one pixel per element of `zrow`/`frow` (the span's next addresses), each
