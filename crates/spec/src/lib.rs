@@ -8,8 +8,14 @@
 //! - `format`: [`Fixed`] formats, [`mask`], [`sext`], [`bits_for`], and a register [`Load`];
 //! - `bus`: the command bus ([`Bus`]), [`Frame`] fields, [`Opcodes`], and the [`Loads`]
 //!   a TRI or SPAN carries;
-//! - `array`: the shading array's [`Channels`], [`Depth`] and register names ([`RegId`]);
-//! - `output`: the [`Output`] stage and its derived [`OutputShifts`];
+//! - `array`: the shading array's [`Channels`], [`Depth`] and register names ([`RegId`]), and
+//!   its adders ([`wrap_add`], [`step_registers`]);
+//! - `output`: the [`Output`] stage and its derived [`OutputShifts`], whose methods are the
+//!   output stage's integer arithmetic (tap, table entry, pixel, z key);
+//!
+//! The adders' and the output stage's arithmetic live here, pure integer functions, so that the
+//! hw model and the setup's prediction of the chip's pixels (kai-adaptive) share one definition
+//! without the setup depending on the model.
 //! - `modes`: the mode table ([`ModeSpec`] as written, [`Mode`] resolved);
 //! - `timing`: the [`Clock`] and [`Timing`] (pipeline, adders, span queue);
 //! - `validate`: `Spec::validate`, one check per section, run in a fixed order.
