@@ -43,6 +43,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
+    store::check_out(&a.out).map_err(|e| anyhow!("{e}"))?;
     let records = if a.merge.is_empty() {
         explore(&a)?
     } else {

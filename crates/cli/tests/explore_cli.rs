@@ -117,3 +117,42 @@ fn bad_input_exits_2_and_names_the_place() {
     );
     assert!(!p.join("m.jsonl").exists());
 }
+
+#[cfg(unix)]
+#[test]
+fn out_is_written_through_a_symlink_with_the_usual_mode_and_dash_is_refused() {
+    use std::os::unix::fs::PermissionsExt;
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path();
+    std::fs::write(p.join("g.json"), GRID).unwrap();
+    std::fs::create_dir(p.join("real")).unwrap();
+    std::os::unix::fs::symlink("real/points.jsonl", p.join("link.jsonl")).unwrap();
+    ok(&shadelsi(
+        p,
+        &["explore", "g.json", "--out", "link.jsonl", "--jobs", "1"],
+    ));
+    let link = std::fs::symlink_metadata(p.join("link.jsonl")).unwrap();
+    assert!(link.file_type().is_symlink(), "--out stays a symlink");
+    let real = std::fs::metadata(p.join("real/points.jsonl")).unwrap();
+    assert_eq!(real.permissions().mode() & 0o777, 0o644, "the usual mode");
+    assert_eq!(
+        std::fs::read_to_string(p.join("real/points.jsonl"))
+            .unwrap()
+            .lines()
+            .count(),
+        6,
+        "the points went to the link's target"
+    );
+    for args in [
+        &["explore", "g.json", "--out", "-"][..],
+        &["explore", "--merge", "real/points.jsonl", "--out", "-"][..],
+    ] {
+        let o = shadelsi(p, args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("--out -: the explorer needs a file"), "{err}");
+        for f in ["-", "-.md", "-.png"] {
+            assert!(!p.join(f).exists(), "{args:?} wrote {f}");
+        }
+    }
+}

@@ -105,18 +105,12 @@ impl Area {
     }
 }
 
-/// Write a cache file atomically (temporary file in the directory, renamed).
+/// Write a cache file, complete or not at all (`shadelsi_outfile`).
 fn write_cache(dir: &Path, hash: &str, c: &CacheFile) -> Result<(), String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot create: {e}", dir.display()))?;
     let f = Area::cache_file(dir, hash);
-    let mut tmp =
-        tempfile::NamedTempFile::new_in(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let text = serde_json::to_string_pretty(c).map_err(|e| e.to_string())? + "\n";
-    std::io::Write::write_all(&mut tmp, text.as_bytes())
-        .map_err(|e| format!("{}: {e}", f.display()))?;
-    tmp.persist(&f)
-        .map_err(|e| format!("{}: {e}", f.display()))?;
-    Ok(())
+    shadelsi_outfile::write_bytes(&f, text.as_bytes()).map_err(|e| e.0)
 }
 
 /// Seed the cache of `hash` with `cells` (what a synthesis would have written; the tests use

@@ -47,6 +47,9 @@ pub enum ExploreError {
     /// A file cannot be read or written.
     #[error("{file}: {msg}")]
     Io { file: String, msg: String },
+    /// An output file cannot be written (the message names it).
+    #[error("{0}")]
+    Out(String),
     /// The plot could not be drawn.
     #[error("plot: {0}")]
     Plot(String),

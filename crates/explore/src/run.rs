@@ -84,6 +84,7 @@ pub fn run(
     o: &Options,
     tick: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Summary, ExploreError> {
+    store::check_out(&o.out)?;
     let points: Vec<Point> = grid
         .points()
         .into_iter()

@@ -150,17 +150,23 @@ pub fn sorted_text(lines: &[Line]) -> String {
     v.iter().map(|l| format!("{}\n", l.text)).collect()
 }
 
-/// Write `lines` sorted to `path` atomically (a temporary file beside it, renamed).
+/// Write `lines` sorted to `path`, complete or not at all, through `shadelsi_outfile` (the
+/// project's one writer: a symlink is written through, the file gets the usual mode, and its
+/// temporary is removed on a signal).
 pub fn write_sorted(path: &Path, lines: &[Line]) -> Result<(), ExploreError> {
-    let text = sorted_text(lines);
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| ExploreError::io(path, e))?;
-    tmp.write_all(text.as_bytes())
-        .map_err(|e| ExploreError::io(path, format!("writing failed: {e}")))?;
-    tmp.persist(path).map_err(|e| ExploreError::io(path, e))?;
+    check_out(path)?;
+    shadelsi_outfile::write_bytes(path, sorted_text(lines).as_bytes())
+        .map_err(|e| ExploreError::Out(e.0))
+}
+
+/// Refuse `-` as the JSON Lines file: a run appends to it and resumes from it, which standard
+/// output cannot do.
+pub fn check_out(path: &Path) -> Result<(), ExploreError> {
+    if path.as_os_str() == "-" {
+        return Err(ExploreError::Out(
+            "--out -: the explorer needs a file it can append to and resume from, not standard output; give a file name".into(),
+        ));
+    }
     Ok(())
 }
 
