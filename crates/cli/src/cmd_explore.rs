@@ -28,7 +28,7 @@ pub struct Args {
     /// Run only shard K of N (1 <= K <= N): the points whose index is K-1 modulo N.
     #[arg(long, value_name = "K/N", conflicts_with = "merge")]
     pub shard: Option<String>,
-    /// The area cache directory, one file per spec hash (default: explore-cache beside --out).
+    /// The area cache directory, one file per generated RTL (default: explore-cache beside --out).
     #[arg(long, value_name = "DIR")]
     pub cache: Option<PathBuf>,
     /// Do not synthesize with yosys (no cells and flip-flops).

@@ -7,7 +7,7 @@
 //!   field edits of the spec's JSON), validated, and the spec's hash;
 //! - [`point`]: one point measured (the run and comparison are `shadelsi_lab`'s, the seam
 //!   measure `shadelsi_reference::machband`'s) as a [`point::Record`];
-//! - [`area`]: yosys cells and flip-flops of a spec, cached per spec hash;
+//! - [`area`]: yosys cells and flip-flops of a spec, cached per generated RTL (its Verilog and the yosys script);
 //! - [`store`]: the JSON Lines file: append per line, resume past a torn last line, merge;
 //! - [`run`]: the points of a shard run in parallel, resuming what the file already has;
 //! - [`frontier`] and [`plot`]: the Pareto frontier per scene, the table and the plot.

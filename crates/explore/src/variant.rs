@@ -128,9 +128,13 @@ pub fn apply(base: &Spec, v: &VariantDef, label: &str) -> Result<Spec, String> {
 /// digits. Stable across runs and machines (the std hasher is not), so it keys the area cache
 /// and tells a result of an edited spec from the old one.
 pub fn spec_hash(s: &Spec) -> String {
-    let text = serde_json::to_string(s).unwrap_or_default();
+    fnv_hex(serde_json::to_string(s).unwrap_or_default().as_bytes())
+}
+
+/// 64-bit FNV-1a of `bytes`, in 16 hex digits.
+pub fn fnv_hex(bytes: &[u8]) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
+    for &b in bytes {
         h ^= u64::from(b);
         h = h.wrapping_mul(0x0000_0100_0000_01b3);
     }

@@ -3,7 +3,7 @@
 //! determinism, resume after a torn and a truncated file, shard merge equality, the area
 //! cache, the frontier, and grid errors that name the file and place.
 
-use shadelsi_explore::area::{seed_cache, Cells};
+use shadelsi_explore::area::{rtl_key, seed_cache, Area, Cells};
 use shadelsi_explore::grid::Grid;
 use shadelsi_explore::point::{Record, Status};
 use shadelsi_explore::run::{run, Options, Shard};
@@ -204,7 +204,7 @@ fn shards_merge_to_the_single_run() {
 }
 
 #[test]
-fn the_area_comes_from_the_cache_of_the_spec_hash() {
+fn the_area_comes_from_the_cache_of_the_generated_rtl() {
     let g = grid(
         &GRID
             .replace("\"area\": false", "\"area\": true")
@@ -214,7 +214,7 @@ fn the_area_comes_from_the_cache_of_the_spec_hash() {
             )
             .replace(
                 r#"{ "id": "d30", "frac": { "d": 30 } }"#,
-                r#"{ "id": "again" }"#,
+                r#"{ "id": "slow", "set": { "clock.period_ns": 1000 } }"#,
             )
             .replace(
                 r#"{ "id": "queue0", "set": { "timing.span_queue": 0 } },"#,
@@ -223,22 +223,39 @@ fn the_area_comes_from_the_cache_of_the_spec_hash() {
     );
     let dir = tempfile::tempdir().unwrap();
     let cache = dir.path().join("cache");
-    let hash = g.specs[0].hash.clone().unwrap();
-    assert_eq!(
-        g.specs[1].hash.as_ref(),
-        Some(&hash),
-        "same spec, same hash"
+    let (s0, s1) = (
+        g.specs[0].spec.as_ref().unwrap(),
+        g.specs[1].spec.as_ref().unwrap(),
     );
-    seed_cache(
+    assert_ne!(g.specs[0].hash, g.specs[1].hash, "two specs");
+    let rtl0 = shadelsi_rtl::generate(s0).unwrap();
+    let key = rtl_key(&rtl0);
+    assert_eq!(
+        rtl_key(&shadelsi_rtl::generate(s1).unwrap()),
+        key,
+        "the clock period does not change the RTL: one entry"
+    );
+    let seeded = seed_cache(
         &cache,
-        &hash,
-        "shadelsi-1",
+        s0,
         Cells {
             cells: 1234,
             flip_flops: 56,
         },
     )
     .unwrap();
+    assert_eq!(seeded, key);
+    // A change of the generated Verilog (a generator change) misses the entry.
+    let mut changed = rtl0.clone();
+    let chip = changed
+        .files
+        .iter_mut()
+        .find(|f| f.name == "shadelsi_chip.v")
+        .unwrap();
+    chip.text.push_str("// generator changed\n");
+    let missed = rtl_key(&changed);
+    assert_ne!(missed, key, "a changed RTL text is another key");
+    assert!(!Area::cache_file(&cache, &missed).exists());
     let out = dir.path().join("a.jsonl");
     let o = Options {
         cache: Some(cache),
