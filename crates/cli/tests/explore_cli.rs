@@ -110,11 +110,18 @@ fn bad_input_exits_2_and_names_the_place() {
     std::fs::write(p.join("x.jsonl"), "{\"index\":0}\n").unwrap();
     let o = shadelsi(p, &["explore", "--merge", "x.jsonl", "--out", "m.jsonl"]);
     assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("x.jsonl:1:"), "{err}");
+    assert!(!err.contains(" at line "), "the place once: {err}");
+    std::fs::write(p.join("g.json"), GRID.replace("bus.width", "bus.widthh")).unwrap();
+    let o = shadelsi(p, &["explore", "g.json", "--out", "x2.jsonl"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        String::from_utf8_lossy(&o.stderr).contains("x.jsonl:1:"),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
+        err.contains("g.json: field `variants[2].set.bus.widthh`: the spec has no `bus.widthh`"),
+        "{err}"
     );
+    assert!(!p.join("x2.jsonl").exists(), "no output for a bad grid");
     assert!(!p.join("m.jsonl").exists());
 }
 

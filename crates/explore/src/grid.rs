@@ -53,6 +53,9 @@ pub struct GridFile {
     /// Measure yosys cells and flip-flops per spec (when yosys is installed).
     #[serde(default = "yes")]
     pub area: bool,
+    /// kai-adaptive's bound (none: `shadelsi_setup::adaptive::DEFAULT_BOUND`).
+    #[serde(default)]
+    pub adaptive_bound: Option<crate::point::BoundDef>,
 }
 
 /// A scene of the grid: its name in the records and what to load.
@@ -168,7 +171,7 @@ impl Grid {
             file: file.to_string(),
             line: e.line(),
             column: e.column(),
-            msg: e.to_string(),
+            msg: crate::json_msg(&e),
         })?;
         for (what, n) in [
             ("specs", g.specs.len()),
@@ -190,18 +193,33 @@ impl Grid {
             v.check()
                 .map_err(|(f, m)| field(file, format!("variants[{i}].{f}"), m))?;
         }
+        let bound = match g.adaptive_bound {
+            None => shadelsi_setup::adaptive::DEFAULT_BOUND,
+            Some(b) => b.bound().ok_or_else(|| {
+                field(
+                    file,
+                    "adaptive_bound".into(),
+                    "expected mean and edge in 0..=65.535 LSB",
+                )
+            })?,
+        };
         let methods = g
             .methods
             .iter()
             .enumerate()
             .map(|(i, m)| {
-                Method::parse(m).ok_or_else(|| {
-                    field(
-                        file,
-                        format!("methods[{i}]"),
-                        format!("unknown method `{m}`, expected one of {}", Method::names()),
-                    )
-                })
+                Method::parse(m)
+                    .map(|m| match m {
+                        Method::KaiAdaptive(_) => Method::KaiAdaptive(bound),
+                        m => m,
+                    })
+                    .ok_or_else(|| {
+                        field(
+                            file,
+                            format!("methods[{i}]"),
+                            format!("unknown method `{m}`, expected one of {}", Method::names()),
+                        )
+                    })
             })
             .collect::<Result<Vec<_>, _>>()?;
         let scenes: Vec<SceneRef> = g.scenes.iter().map(|s| scene_ref(dir, s)).collect();
@@ -224,7 +242,16 @@ impl Grid {
                 Some(f) => Spec::load(&dir.join(f))
                     .map_err(|e| field(file, format!("specs[{i}].file"), e.to_string()))?,
             };
-            for v in &variants {
+            for (vi, v) in variants.iter().enumerate() {
+                for (path, value) in &v.set {
+                    variant::check_set(&base, path, value).map_err(|m| {
+                        field(
+                            file,
+                            format!("variants[{vi}].set.{path}"),
+                            format!("{m} (base spec `{}`)", b.id),
+                        )
+                    })?;
+                }
                 let id = format!("{}/{}", b.id, v.id);
                 let spec = variant::apply(&base, v, &id);
                 let hash = spec.as_ref().ok().map(variant::spec_hash);
@@ -265,12 +292,20 @@ impl Grid {
     }
 
     /// The key of a point in the JSON Lines file (see [`crate::point::Record::key`]).
+    /// kai-adaptive's bound of method `m` (other methods: none).
+    pub fn bound(&self, m: usize) -> Option<shadelsi_setup::adaptive::Bound> {
+        match self.methods[m] {
+            Method::KaiAdaptive(b) => Some(b),
+            _ => None,
+        }
+    }
+
     pub fn key(&self, p: &Point) -> String {
         let s = &self.specs[p.spec];
         crate::point::key(
             &s.id,
             s.hash.as_deref(),
-            self.methods[p.method].name(),
+            &crate::point::method_key(self.methods[p.method].name(), self.bound(p.method)),
             &self.scenes[p.scene].name,
         )
     }

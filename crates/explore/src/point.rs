@@ -10,6 +10,8 @@ use shadelsi_hw::pixels_per_clock;
 use shadelsi_lab::compare::{compare, Against};
 use shadelsi_reference::{machband, RefMethod};
 use shadelsi_scene::Limits;
+use shadelsi_setup::adaptive::{Bound, DEFAULT_BOUND};
+use shadelsi_setup::Method;
 
 /// What became of a point.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -38,6 +40,40 @@ pub struct SpecInfo {
     pub hash: Option<String>,
 }
 
+/// kai-adaptive's bound as the grid and the records write it (in LSB; see
+/// `shadelsi_setup::adaptive::Bound`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundDef {
+    pub max: u8,
+    pub mean: f64,
+    pub edge: f64,
+}
+
+impl BoundDef {
+    pub fn of(b: Bound) -> BoundDef {
+        BoundDef {
+            max: b.max,
+            mean: b.mean(),
+            edge: b.edge(),
+        }
+    }
+    /// The bound, or None when a value is out of range.
+    pub fn bound(&self) -> Option<Bound> {
+        Bound::new(self.max, self.mean, self.edge)
+    }
+}
+
+/// The method part of a point's key: the method's name, and for kai-adaptive a bound other
+/// than the default (so a grid whose bound changed does not resume the old bound's points,
+/// and records written before the bound was recorded keep their keys).
+pub fn method_key(method: &str, bound: Option<Bound>) -> String {
+    match bound {
+        Some(b) if b != DEFAULT_BOUND => format!("{method}@{},{},{}", b.max, b.mean(), b.edge()),
+        _ => method.to_string(),
+    }
+}
+
 /// One line of the JSON Lines file (docs/explore.md describes each field).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Record {
@@ -61,6 +97,9 @@ pub struct Record {
     pub flip_flops: Option<u64>,
     /// Why there is no area (yosys missing, area off, the RTL generator refused the spec).
     pub area_note: Option<String>,
+    /// kai-adaptive's bound (other methods: absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adaptive_bound: Option<BoundDef>,
 }
 
 /// The key of a point: spec id, spec hash (`-` when invalid), method, scene.
@@ -73,7 +112,7 @@ impl Record {
         key(
             &self.spec.id,
             self.spec.hash.as_deref(),
-            &self.method,
+            &method_key(&self.method, self.adaptive_bound.and_then(|b| b.bound())),
             &self.scene,
         )
     }
@@ -129,6 +168,10 @@ pub fn measure(grid: &Grid, p: &Point, area: &Area) -> Record {
         cells: None,
         flip_flops: None,
         area_note: None,
+        adaptive_bound: match method {
+            Method::KaiAdaptive(b) => Some(BoundDef::of(b)),
+            _ => None,
+        },
     };
     let spec = match &gs.spec {
         Ok(s) => s,

@@ -105,6 +105,37 @@ fn set_path(v: &mut Value, path: &str, value: &Value) -> Result<(), String> {
     Ok(())
 }
 
+/// Whether `base` has the field `path` of a `set` edit (to be given `value`): a segment that
+/// names nothing, or a new last key the spec's parser does not know (a typo such as
+/// `bus.widthh`), is the grid's error, not an invalid variant. A new key the parser knows
+/// (a field left out when it has its default, as `bus.packing`) is fine.
+pub fn check_set(base: &Spec, path: &str, value: &Value) -> Result<(), String> {
+    let mut j = serde_json::to_value(base).map_err(|e| e.to_string())?;
+    let mut walk = j.clone();
+    let mut cur = &mut walk;
+    let segs: Vec<&str> = path.split('.').collect();
+    for (k, seg) in segs.iter().enumerate() {
+        let is_object = cur.is_object();
+        if let Some(next) = step(cur, seg) {
+            cur = next;
+            continue;
+        }
+        let known = k + 1 == segs.len() && is_object && {
+            set_path(&mut j, path, value)?;
+            match serde_json::from_value::<Spec>(j) {
+                Err(e) => !e.to_string().starts_with("unknown field"),
+                Ok(_) => true,
+            }
+        };
+        return if known {
+            Ok(())
+        } else {
+            Err(format!("the spec has no `{}`", segs[..=k].join(".")))
+        };
+    }
+    Ok(())
+}
+
 /// `base` with the variant's edits, validated; `label` (the point's spec id) names it in the
 /// reason when it is invalid.
 pub fn apply(base: &Spec, v: &VariantDef, label: &str) -> Result<Spec, String> {
@@ -118,7 +149,8 @@ pub fn apply(base: &Spec, v: &VariantDef, label: &str) -> Result<Spec, String> {
         for (p, val) in &v.set {
             set_path(&mut j, p, val).map_err(|e| format!("{label}: {e}"))?;
         }
-        s = Spec::parse(&j.to_string(), label).map_err(|e| e.to_string())?;
+        // From the value, not its text: a position in the explorer's own JSON helps nobody.
+        s = serde_json::from_value(j).map_err(|e| format!("{label}: {e}"))?;
     }
     s.validate(label).map_err(|e| e.to_string())?;
     Ok(s)

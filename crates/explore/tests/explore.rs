@@ -327,6 +327,31 @@ fn grid_errors_name_the_file_and_place() {
         e("{\n  \"specs\": 3\n}")
     );
     assert!(e(&GRID.replace("\"variants\"", "\"variant\"")).contains("unknown field `variant`"));
+    assert!(
+        !e("{\n  \"specs\": 3\n}").contains(" at line "),
+        "the place once"
+    );
+    // A `set` path the spec does not have is the grid's error, not an invalid point.
+    assert_eq!(
+        e(&GRID.replace("timing.span_queue\": 1", "timing.span_queu\": 1")),
+        "g.json: field `variants[1].set.timing.span_queu`: the spec has no `timing.span_queu` (base spec `paper`)"
+    );
+    assert_eq!(
+        e(&GRID.replace("timing.span_queue\": 1", "timingg.span_queue\": 1")),
+        "g.json: field `variants[1].set.timingg.span_queue`: the spec has no `timingg` (base spec `paper`)"
+    );
+    // A field the spec leaves out at its default is known; a bad value is the point's reason.
+    let g = grid(&GRID.replace(
+        r#"{ "id": "base" },"#,
+        r#"{ "id": "base" }, { "id": "dense", "set": { "bus.packing": "dense" } }, { "id": "badval", "set": { "bus.width": "wide" } },"#,
+    ));
+    assert!(g.specs[1].spec.is_ok(), "{:?}", g.specs[1].spec);
+    let reason = g.specs[2].spec.as_ref().unwrap_err();
+    assert!(reason.starts_with("paper/badval: invalid type"), "{reason}");
+    assert!(
+        !reason.contains(" at line "),
+        "no place in the explorer's JSON: {reason}"
+    );
     assert_eq!(
         e(&GRID.replace("\"d30\"", "\"base\"")),
         "g.json: field `variants[3].id`: `base` is used twice"
@@ -341,4 +366,37 @@ fn grid_errors_name_the_file_and_place() {
         e(&GRID.replace("\"gouraud\", \"kai-cubic\"", "")),
         "g.json: field `methods`: expected at least one entry"
     );
+}
+
+#[test]
+fn the_grid_sets_kai_adaptive_bound_and_the_record_says_it() {
+    use shadelsi_explore::point::{measure, BoundDef};
+    use shadelsi_setup::adaptive::{Bound, DEFAULT_BOUND};
+    let text = GRID.replace("\"kai-cubic\"", "\"kai-adaptive\"");
+    let g = grid(&text);
+    assert_eq!(
+        g.methods[1],
+        Method::KaiAdaptive(DEFAULT_BOUND),
+        "absent: default"
+    );
+    let g2 = grid(&text.replace(
+        "\"area\": false",
+        "\"area\": false, \"adaptive_bound\": { \"max\": 2, \"mean\": 0.25, \"edge\": 1 }",
+    ));
+    let b = Bound::new(2, 0.25, 1.0).unwrap();
+    assert_eq!(g2.methods[1], Method::KaiAdaptive(b));
+    let p = *g2.points().iter().find(|p| p.method == 1).unwrap();
+    let area = shadelsi_explore::area::Area::new(false, None);
+    let r = measure(&g2, &p, &area);
+    assert_eq!(r.adaptive_bound, Some(BoundDef::of(b)));
+    assert_eq!(r.key(), g2.key(&p), "the record's key is the grid's");
+    assert_ne!(g2.key(&p), g.key(&p), "another bound, another point");
+    let line = store::line(&r);
+    assert!(
+        line.contains("\"adaptive_bound\":{\"max\":2,\"mean\":0.25,\"edge\":1.0}"),
+        "{line}"
+    );
+    let r0 = measure(&g2, &g2.points()[0], &area);
+    assert_eq!(r0.adaptive_bound, None, "gouraud has no bound");
+    assert!(!store::line(&r0).contains("adaptive_bound"));
 }
