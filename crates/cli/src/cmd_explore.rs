@@ -2,13 +2,14 @@
 //! JSON Lines files of several runs or shards) with `shadelsi_explore`, and writes the table
 //! and the plot of the Pareto frontier; docs/explore.md describes it.
 
-use crate::common::{at_least_one, write_atomic};
+use crate::common::at_least_one;
 use anyhow::{anyhow, bail, Result};
-use shadelsi_explore::point::{Record, Status};
+use shadelsi_explore::grid::Grid;
+use shadelsi_explore::point::Status;
 use shadelsi_explore::run::{self, Shard};
-use shadelsi_explore::{frontier, grid::Grid, plot, store};
+use shadelsi_explore::session::{self, Job};
 use shadelsi_progress::Progress;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Mutex;
 
 #[derive(clap::Args, Debug)]
@@ -43,96 +44,101 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    store::check_out(&a.out).map_err(|e| anyhow!("{e}"))?;
-    let records = if a.merge.is_empty() {
-        explore(&a)?
-    } else {
-        let paths: Vec<&Path> = a.merge.iter().map(PathBuf::as_path).collect();
-        let (lines, torn) = store::merge(&paths).map_err(|e| anyhow!("{e}"))?;
-        if torn > 0 {
-            eprintln!("warning: {torn} of the files end in a torn line (an interrupted run); it is left out");
-        }
-        write_atomic(&a.out, |w| {
-            Ok(w.write_all(store::sorted_text(&lines).as_bytes())?)
-        })?;
-        outln!("merged {} points from {} files", lines.len(), paths.len());
-        store::records(&lines)
+    let grid = match &a.grid {
+        Some(g) if a.merge.is_empty() => Some(Grid::load(g).map_err(|e| anyhow!("{e}"))?),
+        _ => None,
     };
-    let (table, png) = run::beside(&a.out);
-    let table = a.table.clone().unwrap_or(table);
-    let png = a.plot.clone().unwrap_or(png);
-    let md = frontier::markdown(&records);
-    let bytes = plot::png(&records).map_err(|e| anyhow!("{e}"))?;
-    write_atomic(&table, |w| Ok(w.write_all(md.as_bytes())?))?;
-    write_atomic(&png, |w| Ok(w.write_all(&bytes)?))?;
-    let count = |s: Status| records.iter().filter(|r| r.status == s).count();
+    let shard = match &a.shard {
+        Some(s) => Shard::parse(s).map_err(|e| anyhow!(e))?,
+        None => Shard::ALL,
+    };
+    let jobs = a.jobs.unwrap_or_else(run::default_jobs);
+    let job = match &grid {
+        Some(grid) => Job::Run {
+            grid,
+            options: run::Options {
+                out: a.out.clone(),
+                jobs,
+                shard,
+                cache: Some(
+                    a.cache
+                        .clone()
+                        .unwrap_or_else(|| session::default_cache(&a.out)),
+                ),
+                area: !a.no_area,
+            },
+        },
+        None if a.merge.is_empty() => bail!("give a grid file or --merge"),
+        None => Job::Merge {
+            paths: a.merge.clone(),
+            out: a.out.clone(),
+        },
+    };
+    let total = grid.as_ref().map_or(0, |g| {
+        g.points()
+            .iter()
+            .filter(|p| shard.contains(p.index))
+            .count()
+    });
+    let bar = Mutex::new(
+        grid.as_ref()
+            .map(|_| Progress::new(total as u64, "exploring", "points")),
+    );
+    let tick = |done: usize, _total: usize| {
+        if let Ok(mut b) = bar.lock() {
+            if let Some(b) = b.as_mut() {
+                b.set(done as u64);
+            }
+        }
+    };
+    let d = session::explore(job, a.table.clone(), a.plot.clone(), &tick)
+        .map_err(|e| anyhow!("{e}"))?;
+    if let Ok(Some(b)) = bar.into_inner() {
+        b.finish();
+    }
+    match &d.run {
+        Some(s) => {
+            if s.torn > 0 {
+                eprintln!(
+                    "warning: {}: cut a torn last line of {} bytes (an interrupted run)",
+                    d.out.display(),
+                    s.torn
+                );
+            }
+            outln!(
+                "shard {}/{}: {} points, {} already in {}, {} run on {} jobs",
+                shard.k,
+                shard.n,
+                s.points,
+                s.skipped,
+                d.out.display(),
+                s.ran,
+                jobs
+            );
+        }
+        None => {
+            if d.torn_files > 0 {
+                eprintln!(
+                    "warning: {} of the files end in a torn line (an interrupted run); it is left out",
+                    d.torn_files
+                );
+            }
+            outln!(
+                "merged {} points from {} files",
+                d.records.len(),
+                a.merge.len()
+            );
+        }
+    }
+    let count = |s: Status| d.records.iter().filter(|r| r.status == s).count();
     outln!(
         "points: {} ok, {} invalid, {} failed",
         count(Status::Ok),
         count(Status::Invalid),
         count(Status::Failed)
     );
-    for p in [&a.out, &table, &png] {
+    for p in [&d.out, &d.table, &d.png] {
         outln!("wrote {}", p.display());
     }
     Ok(())
-}
-
-/// Run the grid's shard into `--out`, with a progress bar.
-fn explore(a: &Args) -> Result<Vec<Record>> {
-    let Some(grid_path) = &a.grid else {
-        bail!("give a grid file or --merge");
-    };
-    let grid = Grid::load(grid_path).map_err(|e| anyhow!("{e}"))?;
-    let shard = match &a.shard {
-        Some(s) => Shard::parse(s).map_err(|e| anyhow!(e))?,
-        None => Shard::ALL,
-    };
-    let cache = a.cache.clone().unwrap_or_else(|| {
-        a.out
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."))
-            .join("explore-cache")
-    });
-    let o = run::Options {
-        out: a.out.clone(),
-        jobs: a.jobs.unwrap_or_else(run::default_jobs),
-        shard,
-        cache: Some(cache),
-        area: !a.no_area,
-    };
-    let total = grid
-        .points()
-        .iter()
-        .filter(|p| shard.contains(p.index))
-        .count();
-    let bar = Mutex::new(Progress::new(total as u64, "exploring", "points"));
-    let tick = |done: usize, _total: usize| {
-        if let Ok(mut b) = bar.lock() {
-            b.set(done as u64);
-        }
-    };
-    let s = run::run(&grid, &o, &tick).map_err(|e| anyhow!("{e}"))?;
-    if let Ok(b) = bar.into_inner() {
-        b.finish();
-    }
-    if s.torn > 0 {
-        eprintln!(
-            "warning: {}: cut a torn last line of {} bytes (an interrupted run)",
-            a.out.display(),
-            s.torn
-        );
-    }
-    outln!(
-        "shard {}/{}: {} points, {} already in {}, {} run on {} jobs",
-        shard.k,
-        shard.n,
-        s.points,
-        s.skipped,
-        a.out.display(),
-        s.ran,
-        o.jobs
-    );
-    Ok(s.records)
 }

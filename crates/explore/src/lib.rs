@@ -10,6 +10,7 @@
 //! - [`area`]: yosys cells and flip-flops of a spec, cached per generated RTL (its Verilog and the yosys script);
 //! - [`store`]: the JSON Lines file: append per line, resume past a torn last line, merge;
 //! - [`run`]: the points of a shard run in parallel, resuming what the file already has;
+//! - [`session`]: what `shadelsi explore` does in one call (run or merge, then table and plot);
 //! - [`frontier`] and [`plot`]: the Pareto frontier per scene, the table and the plot.
 //!
 //! It is a crate of its own because it needs the RTL crate (for the area) beside the lab,
@@ -22,6 +23,7 @@ pub mod grid;
 pub mod plot;
 pub mod point;
 pub mod run;
+pub mod session;
 pub mod store;
 pub mod variant;
 

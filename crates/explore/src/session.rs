@@ -1,0 +1,76 @@
+//! What `shadelsi explore` does, as one call: run a grid's shard into the JSON Lines file, or
+//! merge the files of several runs or shards into it, then write the frontier's table and plot
+//! beside it. The CLI parses its flags into a [`Job`], calls [`explore`] and prints.
+
+use crate::grid::Grid;
+use crate::point::Record;
+use crate::run::{self, Options, Summary};
+use crate::{frontier, plot, store, ExploreError};
+use std::path::{Path, PathBuf};
+
+/// What to do.
+pub enum Job<'a> {
+    /// Run the points of `options.shard` of the grid into `options.out`.
+    Run { grid: &'a Grid, options: Options },
+    /// Merge these files into `out`.
+    Merge { paths: Vec<PathBuf>, out: PathBuf },
+}
+
+/// What was done.
+#[derive(Debug, Clone)]
+pub struct Done {
+    /// The JSON Lines file, the table and the plot written.
+    pub out: PathBuf,
+    pub table: PathBuf,
+    pub png: PathBuf,
+    /// Every record, in canonical order.
+    pub records: Vec<Record>,
+    /// A run's summary (none for a merge).
+    pub run: Option<Summary>,
+    /// Of a merge: files that end in a torn line (left out).
+    pub torn_files: u64,
+}
+
+/// The default area cache: `explore-cache` beside `out`.
+pub fn default_cache(out: &Path) -> PathBuf {
+    shadelsi_outfile::parent_dir(out).join("explore-cache")
+}
+
+/// Do `job`, then write the table (`table`, default `out` with `.md`) and the plot (`plot`,
+/// default `.png`); `tick(done, total)` follows a run's points.
+pub fn explore(
+    job: Job<'_>,
+    table: Option<PathBuf>,
+    plot: Option<PathBuf>,
+    tick: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Done, ExploreError> {
+    let (out, records, summary, torn_files) = match job {
+        Job::Run { grid, options } => {
+            let s = run::run(grid, &options, tick)?;
+            (options.out, s.records.clone(), Some(s), 0)
+        }
+        Job::Merge { paths, out } => {
+            store::check_out(&out)?;
+            let refs: Vec<&Path> = paths.iter().map(PathBuf::as_path).collect();
+            let (lines, torn) = store::merge(&refs)?;
+            store::write_sorted(&out, &lines)?;
+            (out, store::records(&lines), None, torn)
+        }
+    };
+    let (t, p) = run::beside(&out);
+    let (table, png) = (table.unwrap_or(t), plot.unwrap_or(p));
+    let bytes = plot::png(&records)?;
+    let write = |path: &Path, b: &[u8]| {
+        shadelsi_outfile::write_bytes(path, b).map_err(|e| ExploreError::Out(e.0))
+    };
+    write(&table, frontier::markdown(&records).as_bytes())?;
+    write(&png, &bytes)?;
+    Ok(Done {
+        out,
+        table,
+        png,
+        records,
+        run: summary,
+        torn_files,
+    })
+}
