@@ -2,7 +2,7 @@
 //! JSON Lines files of several runs or shards) with `shadelsi_explore`, and writes the table
 //! and the plot of the Pareto frontier; docs/explore.md describes it.
 
-use crate::common::at_least_one;
+use crate::common::{at_least_one, write_atomic};
 use anyhow::{anyhow, bail, Result};
 use shadelsi_explore::grid::Grid;
 use shadelsi_explore::point::Status;
@@ -95,6 +95,13 @@ pub fn run(a: Args) -> Result<()> {
         .map_err(|e| anyhow!("{e}"))?;
     if let Ok(Some(b)) = bar.into_inner() {
         b.finish();
+    }
+    // `--table -` or `--plot -`: standard output, which the library leaves to the CLI.
+    if d.table.as_os_str() == "-" {
+        write_atomic(&d.table, |w| Ok(w.write_all(d.markdown.as_bytes())?))?;
+    }
+    if d.png.as_os_str() == "-" {
+        write_atomic(&d.png, |w| Ok(w.write_all(&d.png_bytes)?))?;
     }
     match &d.run {
         Some(s) => {

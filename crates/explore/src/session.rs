@@ -29,6 +29,10 @@ pub struct Done {
     pub run: Option<Summary>,
     /// Of a merge: files that end in a torn line (left out).
     pub torn_files: u64,
+    /// The table and the plot; a `-` table or plot is not written here (standard output is
+    /// the caller's).
+    pub markdown: String,
+    pub png_bytes: Vec<u8>,
 }
 
 /// The default area cache: `explore-cache` beside `out`.
@@ -60,10 +64,12 @@ pub fn explore(
     let (t, p) = run::beside(&out);
     let (table, png) = (table.unwrap_or(t), plot.unwrap_or(p));
     let bytes = plot::png(&records)?;
-    let write = |path: &Path, b: &[u8]| {
-        shadelsi_outfile::write_bytes(path, b).map_err(|e| ExploreError::Out(e.0))
+    let markdown = frontier::markdown(&records);
+    let write = |path: &Path, b: &[u8]| match path.as_os_str() == "-" {
+        true => Ok(()),
+        false => shadelsi_outfile::write_bytes(path, b).map_err(|e| ExploreError::Out(e.0)),
     };
-    write(&table, frontier::markdown(&records).as_bytes())?;
+    write(&table, markdown.as_bytes())?;
     write(&png, &bytes)?;
     Ok(Done {
         out,
@@ -72,5 +78,7 @@ pub fn explore(
         records,
         run: summary,
         torn_files,
+        markdown,
+        png_bytes: bytes,
     })
 }
