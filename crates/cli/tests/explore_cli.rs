@@ -110,10 +110,56 @@ fn bad_input_exits_2_and_names_the_place() {
     std::fs::write(p.join("x.jsonl"), "{\"index\":0}\n").unwrap();
     let o = shadelsi(p, &["explore", "--merge", "x.jsonl", "--out", "m.jsonl"]);
     assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("x.jsonl:1:"), "{err}");
+    assert!(!err.contains(" at line "), "the place once: {err}");
+    std::fs::write(p.join("g.json"), GRID.replace("bus.width", "bus.widthh")).unwrap();
+    let o = shadelsi(p, &["explore", "g.json", "--out", "x2.jsonl"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        String::from_utf8_lossy(&o.stderr).contains("x.jsonl:1:"),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
+        err.contains("g.json: field `variants[2].set.bus.widthh`: the spec has no `bus.widthh`"),
+        "{err}"
     );
+    assert!(!p.join("x2.jsonl").exists(), "no output for a bad grid");
     assert!(!p.join("m.jsonl").exists());
+}
+
+#[cfg(unix)]
+#[test]
+fn out_is_written_through_a_symlink_with_the_usual_mode_and_dash_is_refused() {
+    use std::os::unix::fs::PermissionsExt;
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path();
+    std::fs::write(p.join("g.json"), GRID).unwrap();
+    std::fs::create_dir(p.join("real")).unwrap();
+    std::os::unix::fs::symlink("real/points.jsonl", p.join("link.jsonl")).unwrap();
+    ok(&shadelsi(
+        p,
+        &["explore", "g.json", "--out", "link.jsonl", "--jobs", "1"],
+    ));
+    let link = std::fs::symlink_metadata(p.join("link.jsonl")).unwrap();
+    assert!(link.file_type().is_symlink(), "--out stays a symlink");
+    let real = std::fs::metadata(p.join("real/points.jsonl")).unwrap();
+    assert_eq!(real.permissions().mode() & 0o777, 0o644, "the usual mode");
+    assert_eq!(
+        std::fs::read_to_string(p.join("real/points.jsonl"))
+            .unwrap()
+            .lines()
+            .count(),
+        6,
+        "the points went to the link's target"
+    );
+    for args in [
+        &["explore", "g.json", "--out", "-"][..],
+        &["explore", "--merge", "real/points.jsonl", "--out", "-"][..],
+    ] {
+        let o = shadelsi(p, args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("--out -: the explorer needs a file"), "{err}");
+        for f in ["-", "-.md", "-.png"] {
+            assert!(!p.join(f).exists(), "{args:?} wrote {f}");
+        }
+    }
 }

@@ -7,9 +7,10 @@
 //!   field edits of the spec's JSON), validated, and the spec's hash;
 //! - [`point`]: one point measured (the run and comparison are `shadelsi_lab`'s, the seam
 //!   measure `shadelsi_reference::machband`'s) as a [`point::Record`];
-//! - [`area`]: yosys cells and flip-flops of a spec, cached per spec hash;
+//! - [`area`]: yosys cells and flip-flops of a spec, cached per generated RTL (its Verilog and the yosys script);
 //! - [`store`]: the JSON Lines file: append per line, resume past a torn last line, merge;
 //! - [`run`]: the points of a shard run in parallel, resuming what the file already has;
+//! - [`session`]: what `shadelsi explore` does in one call (run or merge, then table and plot);
 //! - [`frontier`] and [`plot`]: the Pareto frontier per scene, the table and the plot.
 //!
 //! It is a crate of its own because it needs the RTL crate (for the area) beside the lab,
@@ -22,6 +23,7 @@ pub mod grid;
 pub mod plot;
 pub mod point;
 pub mod run;
+pub mod session;
 pub mod store;
 pub mod variant;
 
@@ -47,9 +49,20 @@ pub enum ExploreError {
     /// A file cannot be read or written.
     #[error("{file}: {msg}")]
     Io { file: String, msg: String },
+    /// An output file cannot be written (the message names it).
+    #[error("{0}")]
+    Out(String),
     /// The plot could not be drawn.
     #[error("plot: {0}")]
     Plot(String),
+}
+
+/// serde_json's message without the " at line L column C" it appends (the error names the
+/// place once, as `file:line:column`).
+pub(crate) fn json_msg(e: &serde_json::Error) -> String {
+    let text = e.to_string();
+    let tail = format!(" at line {} column {}", e.line(), e.column());
+    text.strip_suffix(&tail).unwrap_or(&text).to_string()
 }
 
 impl ExploreError {

@@ -105,6 +105,37 @@ fn set_path(v: &mut Value, path: &str, value: &Value) -> Result<(), String> {
     Ok(())
 }
 
+/// Whether `base` has the field `path` of a `set` edit (to be given `value`): a segment that
+/// names nothing, or a new last key the spec's parser does not know (a typo such as
+/// `bus.widthh`), is the grid's error, not an invalid variant. A new key the parser knows
+/// (a field left out when it has its default, as `bus.packing`) is fine.
+pub fn check_set(base: &Spec, path: &str, value: &Value) -> Result<(), String> {
+    let mut j = serde_json::to_value(base).map_err(|e| e.to_string())?;
+    let mut walk = j.clone();
+    let mut cur = &mut walk;
+    let segs: Vec<&str> = path.split('.').collect();
+    for (k, seg) in segs.iter().enumerate() {
+        let is_object = cur.is_object();
+        if let Some(next) = step(cur, seg) {
+            cur = next;
+            continue;
+        }
+        let known = k + 1 == segs.len() && is_object && {
+            set_path(&mut j, path, value)?;
+            match serde_json::from_value::<Spec>(j) {
+                Err(e) => !e.to_string().starts_with("unknown field"),
+                Ok(_) => true,
+            }
+        };
+        return if known {
+            Ok(())
+        } else {
+            Err(format!("the spec has no `{}`", segs[..=k].join(".")))
+        };
+    }
+    Ok(())
+}
+
 /// `base` with the variant's edits, validated; `label` (the point's spec id) names it in the
 /// reason when it is invalid.
 pub fn apply(base: &Spec, v: &VariantDef, label: &str) -> Result<Spec, String> {
@@ -118,7 +149,8 @@ pub fn apply(base: &Spec, v: &VariantDef, label: &str) -> Result<Spec, String> {
         for (p, val) in &v.set {
             set_path(&mut j, p, val).map_err(|e| format!("{label}: {e}"))?;
         }
-        s = Spec::parse(&j.to_string(), label).map_err(|e| e.to_string())?;
+        // From the value, not its text: a position in the explorer's own JSON helps nobody.
+        s = serde_json::from_value(j).map_err(|e| format!("{label}: {e}"))?;
     }
     s.validate(label).map_err(|e| e.to_string())?;
     Ok(s)
@@ -128,9 +160,13 @@ pub fn apply(base: &Spec, v: &VariantDef, label: &str) -> Result<Spec, String> {
 /// digits. Stable across runs and machines (the std hasher is not), so it keys the area cache
 /// and tells a result of an edited spec from the old one.
 pub fn spec_hash(s: &Spec) -> String {
-    let text = serde_json::to_string(s).unwrap_or_default();
+    fnv_hex(serde_json::to_string(s).unwrap_or_default().as_bytes())
+}
+
+/// 64-bit FNV-1a of `bytes`, in 16 hex digits.
+pub fn fnv_hex(bytes: &[u8]) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in text.bytes() {
+    for &b in bytes {
         h ^= u64::from(b);
         h = h.wrapping_mul(0x0000_0100_0000_01b3);
     }
