@@ -56,9 +56,8 @@ pub fn stress_rows(spec: &Spec) -> Result<Vec<StressRow>, String> {
     Ok(v)
 }
 
-/// Pixels per clock of the scene files under `dir` (sorted by name) with Gouraud and the
-/// cubic; an empty list when the directory does not exist.
-pub fn corpus_rows(spec: &Spec, dir: &std::path::Path) -> Result<Vec<(String, StressRow)>, String> {
+/// The scene files under `dir`, sorted by name and loaded; none when `dir` does not exist.
+fn corpus_scenes(dir: &std::path::Path) -> Result<Vec<shadelsi_scene::ScreenScene>, String> {
     let Ok(rd) = std::fs::read_dir(dir) else {
         return Ok(Vec::new());
     };
@@ -67,9 +66,17 @@ pub fn corpus_rows(spec: &Spec, dir: &std::path::Path) -> Result<Vec<(String, St
         .filter(|p| p.extension().is_some_and(|x| x == "json"))
         .collect();
     files.sort();
+    files
+        .iter()
+        .map(|f| shadelsi_scene::load(f).map_err(|e| e.to_string()))
+        .collect()
+}
+
+/// Pixels per clock of the scene files under `dir` (sorted by name) with Gouraud and the
+/// cubic; an empty list when the directory does not exist.
+pub fn corpus_rows(spec: &Spec, dir: &std::path::Path) -> Result<Vec<(String, StressRow)>, String> {
     let mut v = Vec::new();
-    for f in files {
-        let scene = shadelsi_scene::load(&f).map_err(|e| e.to_string())?;
+    for scene in corpus_scenes(dir)? {
         for m in [
             Method::Gouraud,
             Method::KaiCubic,
@@ -93,17 +100,8 @@ pub type SpecRows = Vec<(String, Method, Vec<StressRow>)>;
 /// The scene files under `dir` (sorted by name) with Gouraud, the quadratic, the cubic and
 /// kai-adaptive (its default bound), on each of `specs`; an empty list when the directory does not exist.
 pub fn corpus_spec_rows(specs: &[Spec], dir: &std::path::Path) -> Result<SpecRows, String> {
-    let Ok(rd) = std::fs::read_dir(dir) else {
-        return Ok(Vec::new());
-    };
-    let mut files: Vec<std::path::PathBuf> = rd
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "json"))
-        .collect();
-    files.sort();
     let mut v = Vec::new();
-    for f in files {
-        let scene = shadelsi_scene::load(&f).map_err(|e| e.to_string())?;
+    for scene in corpus_scenes(dir)? {
         for m in [
             Method::Gouraud,
             Method::KaiQuad,
