@@ -171,7 +171,7 @@ impl Grid {
             file: file.to_string(),
             line: e.line(),
             column: e.column(),
-            msg: crate::json_msg(&e),
+            msg: shadelsi_spec::json_message(&e),
         })?;
         for (what, n) in [
             ("specs", g.specs.len()),

@@ -57,14 +57,6 @@ pub enum ExploreError {
     Plot(String),
 }
 
-/// serde_json's message without the " at line L column C" it appends (the error names the
-/// place once, as `file:line:column`).
-pub(crate) fn json_msg(e: &serde_json::Error) -> String {
-    let text = e.to_string();
-    let tail = format!(" at line {} column {}", e.line(), e.column());
-    text.strip_suffix(&tail).unwrap_or(&text).to_string()
-}
-
 impl ExploreError {
     pub(crate) fn io(path: &std::path::Path, e: impl std::fmt::Display) -> ExploreError {
         ExploreError::Io {

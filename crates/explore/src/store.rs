@@ -52,7 +52,7 @@ pub fn read(path: &Path) -> Result<Loaded, ExploreError> {
             file: path.display().to_string(),
             line: i + 1,
             column: e.column(),
-            msg: crate::json_msg(&e),
+            msg: shadelsi_spec::json_message(&e),
         })?;
         lines.push(Line {
             text: line.to_string(),

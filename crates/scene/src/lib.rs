@@ -365,9 +365,7 @@ pub fn resolve_full(name_or_path: &str, limits: &Limits) -> Result<Loaded, Scene
 
 fn json_error(e: &serde_json::Error, text: &str, file: &str) -> SceneError {
     let (line, column) = (e.line(), e.column());
-    let full = e.to_string();
-    let suffix = format!(" at line {line} column {column}");
-    let message = full.strip_suffix(&suffix).unwrap_or(&full).to_string();
+    let message = shadelsi_spec::json_message(e);
     if message.starts_with("number out of range") {
         if let Some(bad) = jsonpath::first_nonfinite_number(text) {
             return SceneError::Field {

@@ -75,6 +75,14 @@ pub enum SpecError {
     },
 }
 
+/// serde_json's message without the " at line L column C" it appends, for errors that name
+/// the place once, as `file:line:column` (the spec, scene and explore files).
+pub fn json_message(e: &serde_json::Error) -> String {
+    let text = e.to_string();
+    let tail = format!(" at line {} column {}", e.line(), e.column());
+    text.strip_suffix(&tail).unwrap_or(&text).to_string()
+}
+
 /// The whole specification, as the file holds it.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -116,7 +124,7 @@ impl Spec {
             file: file.to_string(),
             line: e.line(),
             column: e.column(),
-            msg: e.to_string(),
+            msg: json_message(&e),
         })?;
         spec.validate(file)?;
         Ok(spec)
@@ -213,7 +221,12 @@ mod tests {
         let e = Spec::parse("{\n  \"name\": 3\n}", "x.json").unwrap_err();
         match e {
             SpecError::Json { line, column, .. } => assert_eq!((line, column), (2, 11)),
-            other => panic!("{other}"),
+            ref other => panic!("{other}"),
         }
+        // The place is named once, as `file:line:column`.
+        assert_eq!(
+            e.to_string(),
+            "x.json:2:11: invalid type: integer `3`, expected a string"
+        );
     }
 }

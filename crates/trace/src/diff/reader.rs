@@ -284,12 +284,7 @@ impl<R: BufRead> Reader<R> {
             }
             let msg = match problem {
                 Some(p) => p,
-                None => e
-                    .to_string()
-                    .split(" at line ")
-                    .next()
-                    .unwrap_or("")
-                    .to_string(),
+                None => shadelsi_spec::json_message(&e),
             };
             return Err(self.err(at, format!("bad JSON Lines row: {msg}")));
         }
