@@ -219,6 +219,50 @@ pub fn two_d_markdown(tables: &[MachTable]) -> String {
     s
 }
 
+/// Whole-frame traces of the scene files under `dir` (sorted by name), three timed runs each;
+/// none when the directory does not exist.
+pub fn frame_trace_rows(
+    spec: &Spec,
+    dir: &std::path::Path,
+) -> Result<Vec<shadelsi_lab::bench::FrameTraces>, String> {
+    corpus_scenes(dir)?
+        .iter()
+        .map(|scene| {
+            shadelsi_lab::bench::frame_trace_figures(spec, scene, 3).map_err(|e| e.to_string())
+        })
+        .collect()
+}
+
+/// The whole-frame trace table: per scene, each format's size and rate against the untraced
+/// model's.
+pub fn frame_trace_markdown(rows: &[shadelsi_lab::bench::FrameTraces], dir: &str) -> String {
+    let mut s = format!(
+        "Whole frames of the scene files in `{dir}` (kai-cubic, all signals), each traced to a \
+         new file three times (`shadelsi_lab::bench::frame_trace_figures`; the medians, the \
+         chip's construction and the file's writing included; timing: this block is not checked \
+         against a fresh run).\n\n\
+         | scene | clocks | untraced | CSV | VCD | FST |\n| --- | ---: | ---: | ---: | ---: | ---: |\n"
+    );
+    for r in rows {
+        s += &format!(
+            "| {} | {} | {:.1} M clocks/s |",
+            r.scene,
+            r.clocks,
+            r.untraced_clocks_per_s / 1e6
+        );
+        for t in &r.traces {
+            s += &format!(
+                " {:.1} MB, {:.2} M clocks/s ({:.1}x) |",
+                t.bytes as f64 / 1e6,
+                t.clocks_per_s / 1e6,
+                t.slowdown
+            );
+        }
+        s += "\n";
+    }
+    s
+}
+
 /// The bench figures: `full` from `shadelsi bench --json --no-scenes`, `model` from
 /// `shadelsi bench --json --model-only --triangles 2000`.
 pub fn bench_markdown(

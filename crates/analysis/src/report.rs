@@ -29,6 +29,8 @@ pub enum Source {
     Cli(&'static [&'static str]),
     /// `shadelsi bench` figures (timing: reported, never checked).
     Bench,
+    /// Other timing figures, from a function of this crate (reported, never checked).
+    Timed(fn(&mut Ctx) -> Result<String, String>),
     /// The commit line.
     Commit,
 }
@@ -118,6 +120,15 @@ pub const SECTIONS: &[Section] = &[
         doc: RESULTS,
         checked: false,
         source: Source::Bench,
+    },
+    Section {
+        name: "waveforms-corpus",
+        doc: RESULTS,
+        checked: false,
+        source: Source::Timed(|c| {
+            let rows = ledger::frame_trace_rows(&c.spec, &c.root.join(CORPUS))?;
+            Ok(ledger::frame_trace_markdown(&rows, CORPUS))
+        }),
     },
     lib("throughput", RESULTS, |c| {
         c.cells().map(|(k, s)| scenes::throughput_markdown(k, s))
@@ -475,6 +486,7 @@ pub fn generate(c: &mut Ctx, s: &Section) -> Result<String, String> {
             Ok(format!("```\n{out}```\n"))
         }
         Source::Bench => bench_section(c),
+        Source::Timed(f) => f(c),
         Source::Commit => Ok(commit_line(&c.root)),
     }
 }
@@ -515,7 +527,7 @@ pub struct Options {
     pub check: bool,
     /// Sections to build (all when empty).
     pub only: Vec<String>,
-    /// Leave out the timing section (bench).
+    /// Leave out the timing sections (bench, waveforms-corpus).
     pub no_bench: bool,
 }
 
@@ -556,7 +568,8 @@ pub fn run(root: &Path, exe: Option<PathBuf>, o: &Options) -> Result<Outcome, St
         let mut text = orig.clone();
         for s in SECTIONS.iter().filter(|s| s.doc == doc) {
             let wanted = o.only.is_empty() || o.only.iter().any(|n| n == s.name);
-            let skip = (o.check && !s.checked) || (o.no_bench && matches!(s.source, Source::Bench));
+            let skip = (o.check && !s.checked)
+                || (o.no_bench && matches!(s.source, Source::Bench | Source::Timed(_)));
             if !wanted || skip {
                 continue;
             }

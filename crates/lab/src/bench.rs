@@ -387,6 +387,76 @@ fn reference_rate(spec: &Spec, stress: &ScreenScene, runs: usize) -> f64 {
     median(rates)
 }
 
+/// One trace format's figures over a whole frame.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FrameTrace {
+    /// `csv`, `vcd` or `fst`.
+    pub format: &'static str,
+    /// Median clocks a second, the chip's construction and the file's writing included.
+    pub clocks_per_s: f64,
+    /// The untraced rate over this one.
+    pub slowdown: f64,
+    pub bytes: u64,
+}
+
+/// Whole-frame traces of one scene: what a user's `shadelsi vcd` (VCD and FST) and
+/// `shadelsi trace` (CSV) of the frame cost, all signals, kai-cubic.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FrameTraces {
+    pub scene: String,
+    pub clocks: u64,
+    /// Median clocks a second of the untraced model with a new chip each run.
+    pub untraced_clocks_per_s: f64,
+    pub traces: Vec<FrameTrace>,
+}
+
+/// Trace the whole frame of `scene` to CSV, VCD and FST files (`runs` timed runs each, at
+/// most [`TRACED_RUNS`]) and time the untraced model over the same clocks.
+pub fn frame_trace_figures(
+    spec: &Spec,
+    scene: &ScreenScene,
+    runs: usize,
+) -> Result<FrameTraces, BenchError> {
+    let runs = runs.max(1);
+    let opts = SetupOptions {
+        skip_triangles: true,
+        ..Default::default()
+    };
+    let s = set_up(spec, scene, Method::KaiCubic, opts)?;
+    let mut clocks = 0;
+    let untraced = median(
+        (0..runs)
+            .map(|_| {
+                let (t, r) = time(|| run_new_chip(spec, scene, &s, &mut NoProbe, None));
+                clocks = r.counters.clocks;
+                rate(&r, t)
+            })
+            .collect(),
+    );
+    let dir = tempfile::tempdir().map_err(io_err("the trace directory"))?;
+    let all = Window::all();
+    let mut traces = Vec::new();
+    for (format, name) in [
+        (Some(Format::Csv), "csv"),
+        (Some(Format::Vcd), "vcd"),
+        (None, "fst"),
+    ] {
+        let (cps, bytes) = traced_figures(spec, scene, &s, dir.path(), format, &all, clocks, runs)?;
+        traces.push(FrameTrace {
+            format: name,
+            clocks_per_s: cps,
+            slowdown: untraced / cps,
+            bytes,
+        });
+    }
+    Ok(FrameTraces {
+        scene: format!("{} ({}x{})", scene.name, scene.width, scene.height),
+        clocks,
+        untraced_clocks_per_s: untraced,
+        traces,
+    })
+}
+
 /// Pixels per clock per built-in scene and method (one untraced run each).
 pub fn scene_figures(spec: &Spec) -> Result<Vec<SceneFigures>, BenchError> {
     let opts = SetupOptions {
