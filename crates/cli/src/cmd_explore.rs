@@ -74,6 +74,9 @@ pub fn run(a: Args) -> Result<()> {
             out: a.out.clone(),
         },
     };
+    for (id, kept) in grid.iter().flat_map(|g| &g.same_as) {
+        eprintln!("note: variant {id} is the same spec as {kept}: not a point of its own");
+    }
     let total = grid.as_ref().map_or(0, |g| {
         g.points()
             .iter()

@@ -15,6 +15,10 @@
 //! }
 //! ```
 //!
+//! A variant that gives the same spec as one before it (the same [`variant::spec_hash`], e.g.
+//! `bus.width` 64 on a base whose bus is already 64 bits) is not a point of its own: it is
+//! listed in [`Grid::same_as`] instead, so no point is measured twice.
+//!
 //! A spec without `file` is the built-in one. Files (specs, and scenes whose entry ends in
 //! `.json` or holds a `/`) are relative to the grid file's directory; any other scene entry is a
 //! built-in scene name. A method is any name `shadelsi_setup::Method::parse` knows.
@@ -87,6 +91,9 @@ pub struct Grid {
     pub methods: Vec<Method>,
     pub scenes: Vec<SceneRef>,
     pub area: bool,
+    /// Variants left out as the same spec as one before them: (`base/variant`, the id of the
+    /// spec kept), in grid order.
+    pub same_as: Vec<(String, String)>,
 }
 
 /// One point of the grid.
@@ -235,7 +242,8 @@ impl Grid {
             shadelsi_scene::resolve(&s.source)
                 .map_err(|e| field(file, format!("scenes[{i}]"), e.to_string()))?;
         }
-        let mut specs = Vec::new();
+        let mut specs: Vec<GridSpec> = Vec::new();
+        let mut same_as = Vec::new();
         for (i, b) in g.specs.iter().enumerate() {
             let base = match &b.file {
                 None => Spec::builtin(),
@@ -255,6 +263,10 @@ impl Grid {
                 let id = format!("{}/{}", b.id, v.id);
                 let spec = variant::apply(&base, v, &id);
                 let hash = spec.as_ref().ok().map(variant::spec_hash);
+                if let Some(kept) = specs.iter().find(|s| hash.is_some() && s.hash == hash) {
+                    same_as.push((id, kept.id.clone()));
+                    continue;
+                }
                 specs.push(GridSpec {
                     id,
                     base: b.id.clone(),
@@ -270,6 +282,7 @@ impl Grid {
             methods,
             scenes,
             area: g.area,
+            same_as,
         })
     }
 

@@ -400,3 +400,33 @@ fn the_grid_sets_kai_adaptive_bound_and_the_record_says_it() {
     assert_eq!(r0.adaptive_bound, None, "gouraud has no bound");
     assert!(!store::line(&r0).contains("adaptive_bound"));
 }
+
+#[test]
+fn a_variant_that_gives_a_spec_already_in_the_grid_is_not_a_point_of_its_own() {
+    let queue = Spec::builtin().timing.span_queue;
+    let text = format!(
+        r#"{{
+  "specs": [{{ "id": "paper" }}],
+  "variants": [
+    {{ "id": "base" }},
+    {{ "id": "same", "set": {{ "timing.span_queue": {queue} }} }},
+    {{ "id": "queue1", "set": {{ "timing.span_queue": 1 }} }},
+    {{ "id": "again", "set": {{ "timing.span_queue": 1 }} }}
+  ],
+  "methods": ["gouraud"],
+  "scenes": ["triangle"],
+  "area": false
+}}"#
+    );
+    let g = grid(&text);
+    let ids: Vec<&str> = g.specs.iter().map(|s| s.id.as_str()).collect();
+    assert_eq!(ids, ["paper/base", "paper/queue1"]);
+    assert_eq!(
+        g.same_as,
+        [
+            ("paper/same".to_string(), "paper/base".to_string()),
+            ("paper/again".to_string(), "paper/queue1".to_string())
+        ]
+    );
+    assert_eq!(g.points().len(), 2);
+}
