@@ -46,22 +46,6 @@ fn err<E: std::fmt::Debug>(e: E) -> PlotError {
     PlotError(format!("{e:?}"))
 }
 
-/// Digits 0-9, minus and dot in a 3x5 font (3 bits a row, top row first).
-const GLYPHS: [(char, [u8; 5]); 12] = [
-    ('0', [7, 5, 5, 5, 7]),
-    ('1', [2, 6, 2, 2, 7]),
-    ('2', [7, 1, 7, 4, 7]),
-    ('3', [7, 1, 7, 1, 7]),
-    ('4', [5, 5, 7, 1, 1]),
-    ('5', [7, 4, 7, 1, 7]),
-    ('6', [7, 4, 7, 5, 7]),
-    ('7', [7, 1, 1, 1, 1]),
-    ('8', [7, 5, 7, 5, 7]),
-    ('9', [7, 5, 7, 1, 7]),
-    ('-', [0, 0, 7, 0, 0]),
-    ('.', [0, 0, 0, 0, 2]),
-];
-
 impl Canvas {
     pub fn new(w: u32, h: u32) -> Canvas {
         Canvas {
@@ -165,22 +149,8 @@ impl Canvas {
 
     /// `text` (digits, minus, dot) centred at pixel x, top at y, 3 pixels a font pixel.
     pub fn digits(&mut self, x: i32, y: i32, text: &str) -> Result<(), PlotError> {
-        let wpx = text.chars().count() as i32 * 12 - 3;
-        let mut cx = x - wpx / 2;
-        for ch in text.chars() {
-            let g = GLYPHS
-                .iter()
-                .find(|(c, _)| *c == ch)
-                .map_or([0; 5], |g| g.1);
-            for (ry, bits) in g.iter().enumerate() {
-                for rx in 0..3 {
-                    if bits & (4 >> rx) != 0 {
-                        let (px, py) = (cx + rx * 3, y + ry as i32 * 3);
-                        self.rect(px, py, px + 2, py + 2, BLACK)?;
-                    }
-                }
-            }
-            cx += 12;
+        for (px, py) in shadelsi_lab::font::text_pixels(text, x, y, 3) {
+            self.rect(px, py, px + 2, py + 2, BLACK)?;
         }
         Ok(())
     }

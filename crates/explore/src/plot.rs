@@ -32,25 +32,6 @@ const PANEL_H: i32 = 360;
 /// Below this mean error (LSB) a point is drawn at it.
 const FLOOR_LOG2: f64 = -10.0;
 
-/// 3x5 glyphs of `0-9`, `-` and `.`, rows top to bottom (3 bits, MSB left).
-fn glyph(c: char) -> [u8; 5] {
-    match c {
-        '0' => [7, 5, 5, 5, 7],
-        '1' => [2, 6, 2, 2, 7],
-        '2' => [7, 1, 7, 4, 7],
-        '3' => [7, 1, 7, 1, 7],
-        '4' => [5, 5, 7, 1, 1],
-        '5' => [7, 4, 7, 1, 7],
-        '6' => [7, 4, 7, 5, 7],
-        '7' => [7, 1, 1, 1, 1],
-        '8' => [7, 5, 7, 5, 7],
-        '9' => [7, 5, 7, 1, 7],
-        '-' => [0, 0, 7, 0, 0],
-        '.' => [0, 0, 0, 0, 2],
-        _ => [0; 5],
-    }
-}
-
 type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 
 fn err<E: std::fmt::Debug>(e: E) -> ExploreError {
@@ -59,21 +40,12 @@ fn err<E: std::fmt::Debug>(e: E) -> ExploreError {
 
 /// `text` in 2x-scaled glyphs centred on x, top at y.
 fn digits(a: &Area, x: i32, y: i32, text: &str) -> Result<(), ExploreError> {
-    let mut cx = x - (text.len() as i32 * 8 - 2) / 2;
-    for ch in text.chars() {
-        for (ry, bits) in glyph(ch).iter().enumerate() {
-            for rx in 0..3 {
-                if bits & (4 >> rx) != 0 {
-                    let (px, py) = (cx + rx * 2, y + ry as i32 * 2);
-                    a.draw(&Rectangle::new(
-                        [(px, py), (px + 2, py + 2)],
-                        BLACK.filled(),
-                    ))
-                    .map_err(err)?;
-                }
-            }
-        }
-        cx += 8;
+    for (px, py) in shadelsi_lab::font::text_pixels(text, x, y, 2) {
+        a.draw(&Rectangle::new(
+            [(px, py), (px + 2, py + 2)],
+            BLACK.filled(),
+        ))
+        .map_err(err)?;
     }
     Ok(())
 }

@@ -6,7 +6,7 @@
 //! - [`compare`]: the model against the reference of the same method or of exact Phong, with
 //!   the verdict `shadelsi compare` reports.
 //! - [`sweep`]: register fraction bits against error, and the span length where 1 LSB breaks;
-//!   [`plot`] draws it.
+//!   [`plot`] draws it, with the pixel font of [`font`].
 //! - [`bench`]: the simulator's speed (untraced and traced to trace files) and the chip's
 //!   pixels per clock, as `shadelsi bench` reports them.
 //! - [`colour`]: the model's frame in colour through a material plane beside the frame buffer
@@ -20,6 +20,7 @@
 pub mod bench;
 pub mod colour;
 pub mod compare;
+pub mod font;
 pub mod model;
 pub mod plot;
 pub mod sweep;

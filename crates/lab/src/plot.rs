@@ -15,21 +15,6 @@ pub const PLOT_W: u32 = 960;
 /// Plot height in pixels.
 pub const PLOT_H: u32 = 420;
 
-/// 3x5 pixel digits, rows top to bottom, 3 bits each (MSB left).
-const DIGITS: [[u8; 5]; 10] = [
-    [7, 5, 5, 5, 7],
-    [2, 6, 2, 2, 7],
-    [7, 1, 7, 4, 7],
-    [7, 1, 7, 1, 7],
-    [5, 5, 7, 1, 1],
-    [7, 4, 7, 1, 7],
-    [7, 4, 7, 5, 7],
-    [7, 1, 1, 1, 1],
-    [7, 5, 7, 5, 7],
-    [7, 5, 7, 1, 7],
-];
-const MINUS: [u8; 5] = [0, 0, 7, 0, 0];
-
 type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 
 fn err<E: std::fmt::Debug>(e: E) -> LabError {
@@ -38,28 +23,12 @@ fn err<E: std::fmt::Debug>(e: E) -> LabError {
 
 /// `v` in pixel digits centred on x, top at y.
 fn draw_digits(root: &Area, x: i32, y: i32, v: i64) -> Result<(), LabError> {
-    let s = v.to_string();
-    let wpx = s.len() as i32 * 8 - 2;
-    let mut cx = x - wpx / 2;
-    for ch in s.chars() {
-        let g = if ch == '-' {
-            MINUS
-        } else {
-            DIGITS[ch.to_digit(10).unwrap_or(0) as usize]
-        };
-        for (ry, bits) in g.iter().enumerate() {
-            for rx in 0..3 {
-                if bits & (4 >> rx) != 0 {
-                    let (px, py) = (cx + rx * 2, y + ry as i32 * 2);
-                    root.draw(&Rectangle::new(
-                        [(px, py), (px + 2, py + 2)],
-                        BLACK.filled(),
-                    ))
-                    .map_err(err)?;
-                }
-            }
-        }
-        cx += 8;
+    for (px, py) in crate::font::text_pixels(&v.to_string(), x, y, 2) {
+        root.draw(&Rectangle::new(
+            [(px, py), (px + 2, py + 2)],
+            BLACK.filled(),
+        ))
+        .map_err(err)?;
     }
     Ok(())
 }
