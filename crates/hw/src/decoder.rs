@@ -193,19 +193,11 @@ fn dense_value(spec: &Spec, f: &shadelsi_spec::DenseField) -> DenseValue {
         Carried::Dz => (Target::Dz, spec.depth.width),
         Carried::Reg(r) => (Target::Reg(r.flat() as u8), spec.channel(r.chan).width),
     };
-    let mut pieces = Vec::new();
-    let mut done = 0;
-    while done < f.width {
-        let (word, bit) = spec.stream_bit(f.at + done);
-        let room = if word == 0 {
-            spec.header_stream_bits()
-        } else {
-            spec.bus.width
-        } - bit;
-        let n = room.min(f.width - done);
-        pieces.push((word as u8, bit, n, done));
-        done += n;
-    }
+    let pieces = spec
+        .dense_pieces(f)
+        .iter()
+        .map(|p| (p.word as u8, p.bit, p.len, p.done))
+        .collect();
     DenseValue {
         pieces,
         load: Field {

@@ -451,19 +451,11 @@ fn dense_cmds(spec: &Spec, modes: &[Mode]) -> Vec<DenseCmd> {
                         Carried::Dz => Target::Dz,
                         Carried::Reg(r) => Target::Reg(r.flat()),
                     };
-                    let mut pieces = Vec::new();
-                    let mut done = 0;
-                    while done < f.width {
-                        let (word, bit) = spec.stream_bit(f.at + done);
-                        let cap = if word == 0 {
-                            spec.header_stream_bits()
-                        } else {
-                            spec.bus.width
-                        };
-                        let n = (cap - bit).min(f.width - done);
-                        pieces.push((word, bit, n));
-                        done += n;
-                    }
+                    let pieces = spec
+                        .dense_pieces(f)
+                        .iter()
+                        .map(|p| (p.word, p.bit, p.len))
+                        .collect();
                     (t, pieces)
                 })
                 .collect();

@@ -68,6 +68,19 @@ pub struct DenseField {
     pub width: u32,
 }
 
+/// One piece of a dense value: the bits it takes of one command word.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DensePiece {
+    /// The command's word (0: the header).
+    pub word: u32,
+    /// The piece's first bit in that word.
+    pub bit: u32,
+    /// Bits in the piece.
+    pub len: u32,
+    /// The value's bits before this piece (the piece is the value's bits `done..done + len`).
+    pub done: u32,
+}
+
 /// The layout of one mode's dense SPAN, SPAN_NEXT or TRI.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct DenseLayout {
@@ -163,6 +176,30 @@ impl Spec {
         }
     }
 
+    /// The pieces of the dense value `f`, one per command word it touches, low bits first:
+    /// the decoder (model and RTL) assembles the value from them.
+    pub fn dense_pieces(&self, f: &DenseField) -> Vec<DensePiece> {
+        let mut pieces = Vec::new();
+        let mut done = 0;
+        while done < f.width {
+            let (word, bit) = self.stream_bit(f.at + done);
+            let room = if word == 0 {
+                self.header_stream_bits()
+            } else {
+                self.bus.width
+            } - bit;
+            let len = room.min(f.width - done);
+            pieces.push(DensePiece {
+                word,
+                bit,
+                len,
+                done,
+            });
+            done += len;
+        }
+        pieces
+    }
+
     /// The dense layout of `mode`'s command `cmd`: the header's fields (SPAN: x, y; SPAN_NEXT:
     /// x, count; TRI: none), then the count (SPAN), z or dz, and the mode's registers.
     pub fn dense_layout(&self, mode: &Mode, cmd: Command) -> DenseLayout {
@@ -233,6 +270,21 @@ mod tests {
         assert_eq!((l.fields[0].at, l.fields[0].width), (24, 32));
         assert_eq!(spec.stream_bit(l.fields[1].at), (0, 56));
         assert_eq!(spec.stream_bit(l.fields[1].at + 4), (1, 0));
+        // d.f's 32 bits: 4 in the header's top bits (56..60), 28 from the first data word.
+        let p = |word, bit, len, done| super::DensePiece {
+            word,
+            bit,
+            len,
+            done,
+        };
+        assert_eq!(
+            spec.dense_pieces(&l.fields[1]),
+            [p(0, 56, 4, 0), p(1, 0, 28, 4)]
+        );
+        // d.d2 (48 bits from stream bit 120): the top 4 bits of data word 1, then 44 of word 2.
+        let d2 = l.fields[3];
+        assert_eq!((d2.at, d2.width), (120, 48));
+        assert_eq!(spec.dense_pieces(&d2), [p(1, 60, 4, 0), p(2, 0, 44, 4)]);
     }
 
     #[test]

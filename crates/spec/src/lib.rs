@@ -39,7 +39,9 @@ pub use array::{
     step_registers, wrap_add, Channels, Depth, RegId, CHANNELS, CHANNEL_NAMES, REGS_PER_CHANNEL,
     REG_NAMES,
 };
-pub use bus::{Bus, Carried, Command, DenseField, DenseLayout, Frame, Loads, Opcodes, Packing};
+pub use bus::{
+    Bus, Carried, Command, DenseField, DenseLayout, DensePiece, Frame, Loads, Opcodes, Packing,
+};
 pub use format::{bits_for, mask, sext, Fixed, Load};
 pub use modes::{MethodNeeds, Mode, ModeSpec, MAX_MODES, MAX_PHASES, METHODS};
 pub use output::{Output, OutputShifts};
