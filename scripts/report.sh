@@ -5,4 +5,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -p shadelsi
+# The trace-instructions block runs this example under valgrind.
+cargo build --release -p shadelsi-lab --example trace_profile
 exec target/release/shadelsi report --root . "$@"

@@ -10,6 +10,7 @@
 //!   Mach bands, pixels per clock) through the libraries' public APIs.
 //! * [`ledger`]: the claims ledger of docs/paper.md.
 //! * [`adaptive`]: kai-adaptive beside kai-cubic on the corpus (speed, error, edge jumps).
+//! * [`callgrind`]: instructions per traced clock, counted by valgrind.
 //! * [`report`]: one list of generated blocks and the command that rebuilds or checks them
 //!   (`shadelsi report`).
 //!
@@ -19,6 +20,7 @@
 //! path.
 
 pub mod adaptive;
+pub mod callgrind;
 pub mod curve;
 pub mod figures;
 pub mod ledger;

@@ -130,6 +130,12 @@ pub const SECTIONS: &[Section] = &[
             Ok(ledger::frame_trace_markdown(&rows, CORPUS))
         }),
     },
+    Section {
+        name: "trace-instructions",
+        doc: RESULTS,
+        checked: false,
+        source: Source::Timed(|c| crate::callgrind::markdown(&c.root)),
+    },
     lib("throughput", RESULTS, |c| {
         c.cells().map(|(k, s)| scenes::throughput_markdown(k, s))
     }),

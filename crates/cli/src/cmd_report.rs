@@ -19,7 +19,7 @@ pub struct Args {
     /// Build only these sections (comma separated).
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
-    /// Leave out the timing section (bench).
+    /// Leave out the timing sections (bench, waveforms-corpus, trace-instructions).
     #[arg(long)]
     pub no_bench: bool,
 }
