@@ -1,5 +1,5 @@
 //! kai-adaptive against kai-cubic on the corpus at 1920x1080 (docs/results.md, block
-//! `adaptive-corpus`; `./scripts/adaptive-figures.sh` prints the same figures): pixels per
+//! `adaptive-corpus`): pixels per
 //! clock, command words, the error against exact Phong, the largest value jump across a shared
 //! edge (`machband`) and the triangles per mode.
 
@@ -49,17 +49,8 @@ pub fn row(spec: &Spec, scene: &ScreenScene, method: Method) -> Result<AdaptiveR
 
 /// The rows of every 1920x1080 scene file under `dir` (sorted by name), both methods each.
 pub fn corpus_rows(spec: &Spec, dir: &std::path::Path) -> Result<Vec<AdaptiveRow>, String> {
-    let Ok(rd) = std::fs::read_dir(dir) else {
-        return Ok(Vec::new());
-    };
-    let mut files: Vec<std::path::PathBuf> = rd
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.to_string_lossy().ends_with("-1920x1080.json"))
-        .collect();
-    files.sort();
     let mut v = Vec::new();
-    for f in files {
-        let scene = shadelsi_scene::load(&f).map_err(|e| e.to_string())?;
+    for scene in crate::ledger::corpus_full_hd(dir)? {
         for m in METHODS {
             v.push(row(spec, &scene, m)?);
         }

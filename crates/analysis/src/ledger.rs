@@ -72,6 +72,16 @@ fn corpus_scenes(dir: &std::path::Path) -> Result<Vec<shadelsi_scene::ScreenScen
         .collect()
 }
 
+/// The scene files under `dir` framed at 1920x1080 (the corpus's full-HD frames), sorted by
+/// name; none when `dir` does not exist.
+pub fn corpus_full_hd(dir: &std::path::Path) -> Result<Vec<shadelsi_scene::ScreenScene>, String> {
+    let [w, h] = shadelsi_lab::bench::STRESS_SIZE;
+    Ok(corpus_scenes(dir)?
+        .into_iter()
+        .filter(|s| (s.width, s.height) == (w, h))
+        .collect())
+}
+
 /// Pixels per clock of the scene files under `dir` (sorted by name) with Gouraud and the
 /// cubic; an empty list when the directory does not exist.
 pub fn corpus_rows(spec: &Spec, dir: &std::path::Path) -> Result<Vec<(String, StressRow)>, String> {

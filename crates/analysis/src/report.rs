@@ -72,6 +72,14 @@ pub const SECTIONS: &[Section] = &[
     lib("compare-phong", RESULTS, |c| {
         c.cells().map(|(k, s)| scenes::compare_phong_markdown(k, s))
     }),
+    lib("corpus-same", RESULTS, |c| {
+        c.corpus_cells()
+            .map(|(k, s)| scenes::compare_same_markdown(k, s))
+    }),
+    lib("corpus-phong", RESULTS, |c| {
+        c.corpus_cells()
+            .map(|(k, s)| scenes::compare_phong_markdown(k, s))
+    }),
     lib("machband", RESULTS, machband_section),
     Section {
         name: "sweep-d",
@@ -193,6 +201,8 @@ pub struct Ctx {
     pub spec: Spec,
     pub scenes: Vec<ScreenScene>,
     cells: Option<Vec<Cell>>,
+    /// The corpus's full-HD scenes, with every method (computed once).
+    corpus: Option<(Vec<ScreenScene>, Vec<Cell>)>,
     mach: Option<Vec<machband::MachTable>>,
     stress: Option<Vec<ledger::StressRow>>,
     /// Files to write (relative path, bytes), written only when the report is not a check.
@@ -208,6 +218,7 @@ impl Ctx {
             spec: Spec::builtin(),
             scenes: scenes::builtin_scenes()?,
             cells: None,
+            corpus: None,
             mach: None,
             stress: None,
             files: Vec::new(),
@@ -219,6 +230,19 @@ impl Ctx {
             self.cells = Some(scenes::cells(&self.spec, &self.scenes)?);
         }
         Ok((self.cells.as_deref().unwrap_or(&[]), &self.scenes))
+    }
+    /// The corpus scenes at 1920x1080 with every chip method on the model (computed once).
+    pub fn corpus_cells(&mut self) -> Result<(&[Cell], &[ScreenScene]), String> {
+        if self.corpus.is_none() {
+            let scenes = ledger::corpus_full_hd(&self.root.join(CORPUS))?;
+            let cells = scenes::cells(&self.spec, &scenes)?;
+            self.corpus = Some((scenes, cells));
+        }
+        let (scenes, cells) = self
+            .corpus
+            .as_ref()
+            .map_or((&[][..], &[][..]), |(s, c)| (&s[..], &c[..]));
+        Ok((cells, scenes))
     }
     /// The Mach-band table of every built-in scene, every method and Phong (computed once).
     pub fn machband(&mut self) -> Result<&[machband::MachTable], String> {
