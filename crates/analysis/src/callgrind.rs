@@ -60,20 +60,24 @@ fn instructions(
         ));
     }
     let text = std::fs::read_to_string(&out).map_err(|e| format!("{}: {e}", out.display()))?;
-    // The file's "totals:" line (an older valgrind writes only "summary:"): every thread's
-    // instructions, as callgrind does not separate threads by default.
-    let total = |key: &str| {
-        text.lines()
-            .find_map(|l| l.strip_prefix(key))
-            .and_then(|v| v.split_whitespace().next()?.parse::<u64>().ok())
-    };
-    let sum = total("totals:").or_else(|| total("summary:")).unwrap_or(0);
+    let sum = total(&text).unwrap_or(0);
     let _ = std::fs::remove_file(&out);
     let _ = std::fs::remove_file(&trace);
     if sum == 0 {
         return Err(format!("{}: no instruction total", out.display()));
     }
     Ok(sum)
+}
+
+/// The instruction total of a callgrind output file: its `totals:` line (an older valgrind
+/// writes only `summary:`), every thread's, as callgrind does not separate threads by default.
+fn total(text: &str) -> Option<u64> {
+    let find = |key: &str| {
+        text.lines()
+            .find_map(|l| l.strip_prefix(key))
+            .and_then(|v| v.split_whitespace().next()?.parse::<u64>().ok())
+    };
+    find("totals:").or_else(|| find("summary:"))
 }
 
 /// The table: instructions per traced clock of every case in [`CASES`].
@@ -109,4 +113,17 @@ pub fn markdown(root: &Path) -> Result<String, String> {
         s += &format!("| {name} | {per:.0} |\n");
     }
     Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_total_is_the_totals_line_once() {
+        let text = "version: 1\nevents: Ir\nsummary: 1234\nfn=main\n5 1234\ntotals: 1234\n";
+        assert_eq!(total(text), Some(1234));
+        assert_eq!(total("summary: 77\n"), Some(77));
+        assert_eq!(total("events: Ir\n"), None);
+    }
 }

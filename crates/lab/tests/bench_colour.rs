@@ -171,3 +171,27 @@ fn the_plane_refuses_a_setup_without_triangle_records_and_a_short_run() {
     });
     assert!(matches!(r, Err(ColourError::WriteCount { .. })));
 }
+
+#[test]
+fn whole_frame_traces_are_of_the_whole_frame() {
+    use shadelsi_trace::{Format, Sink, Window};
+    let spec = Spec::builtin();
+    let scene = shadelsi_scene::builtin("coarse").unwrap();
+    let f = bench::frame_trace_figures(&spec, &scene, 1).unwrap();
+    let s = setup(&spec, &scene, Method::KaiCubic, SetupOptions::default()).unwrap();
+    let mut chip = Chip::new(&spec, scene.width, scene.height);
+    // The same frame traced here: the bench's file holds all of it (CSV has no date).
+    let mut sink = Sink::for_chip(Format::Csv, Vec::new(), &chip, &Window::all()).unwrap();
+    assert!(Driver::new(&s.words).run(&mut chip, &mut sink, u64::MAX));
+    let csv = sink.finish().unwrap();
+    assert_eq!(f.clocks, chip.counters().clocks);
+    let formats: Vec<&str> = f.traces.iter().map(|t| t.format).collect();
+    assert_eq!(formats, ["csv", "vcd", "fst"]);
+    assert_eq!(f.traces[0].bytes, csv.len() as u64);
+    positive("untraced", f.untraced_clocks_per_s);
+    for t in &f.traces {
+        positive(t.format, t.clocks_per_s);
+        positive(t.format, t.slowdown);
+        assert!(t.bytes > 0, "{}", t.format);
+    }
+}
