@@ -172,6 +172,11 @@ pub(crate) fn project(job: &Job, counts: &mut TriangleCounts) -> (ScreenMesh, Dr
                 .flatten()
                 .any(|&i| !inside_frame(out.mesh.positions[i as usize], w_h.0, w_h.1));
             dropped.outside_frame += reaches as usize;
+            let lost = new.iter().flatten().any(|&i| {
+                let p = out.mesh.positions[i as usize];
+                p[0].abs().max(p[1].abs()) > WHOLE_PIXELS
+            });
+            dropped.beyond_precision += lost as usize;
             counts.drawn += fate.drawn;
             counts.flipped += fate.flipped;
         } else if fate.back > 0 {
@@ -183,13 +188,19 @@ pub(crate) fn project(job: &Job, counts: &mut TriangleCounts) -> (ScreenMesh, Dr
     (out.mesh, dropped)
 }
 
+/// Beyond 2^53 pixels a 64-bit float no longer holds whole pixels, and the rasteriser's edge
+/// functions lose the pixel centres near the frame (a ground plane seen with `near` 1e-11
+/// loses 6 of its 153,600 pixels, with 1e-13 all of them).
+const WHOLE_PIXELS: f64 = (1u64 << f64::MANTISSA_DIGITS) as f64;
+
 /// Triangles of one mesh dropped wholly before the near plane or beyond the far plane, and
-/// kept triangles reaching outside the frame (for the warnings).
+/// kept triangles reaching outside the frame or beyond [`WHOLE_PIXELS`] (for the warnings).
 #[derive(Debug, Default)]
 pub(crate) struct Dropped {
     pub near: usize,
     pub far: usize,
     pub outside_frame: usize,
+    pub beyond_precision: usize,
 }
 
 /// A mesh read but not yet projected.
@@ -246,6 +257,14 @@ fn mesh_messages(
             "{label}: {} triangles reach outside the {width}x{height} frame (the \
              rasteriser clips them)",
             dropped.outside_frame
+        ));
+    }
+    if dropped.beyond_precision > 0 {
+        warnings.push(format!(
+            "{label}: {} triangles reach beyond 2^53 pixels of the frame, where a 64-bit float \
+             no longer holds whole pixels: some of their pixels may be lost (the near plane, {}, \
+             is very close to the eye: raise it)",
+            dropped.beyond_precision, camera.near
         ));
     }
     if after.drawn == before.drawn && total > 0 {

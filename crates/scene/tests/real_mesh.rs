@@ -159,3 +159,29 @@ fn crease_angle_out_of_range_is_an_error() {
         "{e}"
     );
 }
+
+#[test]
+fn a_near_plane_that_puts_vertices_beyond_whole_pixels_is_warned_of() {
+    // A ground plane from eye height 1: its near-plane cuts, 2000 units aside, project to
+    // about 2e5 / near pixels (F = 87 px). With near 1e-4 (2e9 px) every pixel is drawn; with
+    // 1e-12 (2e17 px) a float no longer holds whole pixels there, and pixels are lost.
+    let ground = |near: &str| {
+        scene(
+            &format!(
+                r#"{{ "perspective": {{ "eye": [0, 1, 0], "target": [0, 1, -10],
+                     "fov_y_deg": 60, "near": {near}, "far": 2000 }} }}"#
+            ),
+            r#"{ "plane": { "size": [4000, 4000] }, "transform": { "rotate_deg": [-90, 0, 0] } }"#,
+        )
+    };
+    let warned = |near: &str| {
+        load(&ground(near))
+            .unwrap()
+            .scene
+            .warnings
+            .iter()
+            .any(|w| w.contains("beyond 2^53 pixels") && w.contains("raise it"))
+    };
+    assert!(!warned("0.0001"));
+    assert!(warned("1e-12"));
+}
