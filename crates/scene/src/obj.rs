@@ -162,49 +162,62 @@ pub(crate) fn load(
     Ok((mesh, warnings))
 }
 
-/// Refuse a face index that cannot name an element: a positive one past the file's line count
-/// (there are no more vertices, texture coordinates or normals than lines), a negative
-/// (relative) one before the first element of its kind so far. tobj checks a vertex index but
+/// Refuse a face index that names no element, with its line: 0 (OBJ counts from 1), a
+/// positive one past the file's elements of its kind, a negative (relative) one before the
+/// first element of its kind so far. tobj refuses a bad vertex index without a line, and
 /// multiplies a texture or normal index unchecked (tobj 4.0.5 `lib.rs` 852, 860; a relative
 /// index before the first becomes a huge one): in release a wrapped index names another
 /// element (a wrong normal, accepted), with overflow checks it panics. Found by the fuzz
 /// harness (`fuzz/regressions/obj/`). Lines and tokens split as tobj splits them.
 fn face_indices_in_range(bytes: &[u8]) -> Result<(), String> {
-    let lines = bytes.split(|&b| b == b'\n').count() as u64;
-    // Vertices, texture coordinates and normals so far, in the order of a face's index.
+    const KINDS: [&str; 3] = ["vertices", "texture coordinates", "normals"];
+    let lines = || {
+        bytes
+            .split(|&b| b == b'\n')
+            .map(|l| std::str::from_utf8(l).unwrap_or(""))
+    };
+    // The kind a line defines: 0 vertex, 1 texture coordinate, 2 normal.
+    let kind = |line: &str| match line.split_whitespace().next() {
+        Some("v") => Some(0),
+        Some("vt") => Some(1),
+        Some("vn") => Some(2),
+        _ => None,
+    };
+    let mut total = [0u64; 3];
+    for k in lines().filter_map(kind) {
+        total[k] += 1;
+    }
+    // Elements so far, in the order of a face's index.
     let mut seen = [0u64; 3];
-    for (n, line) in bytes.split(|&b| b == b'\n').enumerate() {
-        let Ok(line) = std::str::from_utf8(line) else {
+    for (n, line) in lines().enumerate() {
+        if let Some(k) = kind(line) {
+            seen[k] += 1;
             continue;
-        };
+        }
         let mut words = line.split_whitespace();
-        match words.next() {
-            Some("v") => seen[0] += 1,
-            Some("vt") => seen[1] += 1,
-            Some("vn") => seen[2] += 1,
-            Some("f" | "l") => {
-                for w in words {
-                    let out = w
-                        .split('/')
-                        .enumerate()
-                        .any(|(k, i)| match i.parse::<i64>() {
-                            Ok(i) if i < 0 => i.unsigned_abs() > seen.get(k).copied().unwrap_or(0),
-                            Ok(i) => i.unsigned_abs() > lines,
-                            Err(_) => false,
-                        });
-                    if out {
-                        return Err(format!(
-                            "line {}: face index `{w}` out of range (the file has {lines} lines; \
-                             {} vertices, {} texture coordinates and {} normals before it)",
-                            n + 1,
-                            seen[0],
-                            seen[1],
-                            seen[2]
-                        ));
+        if !matches!(words.next(), Some("f" | "l")) {
+            continue;
+        }
+        for w in words {
+            for (k, i) in w.split('/').enumerate().take(3) {
+                let Ok(i) = i.parse::<i64>() else { continue };
+                let why = match i {
+                    0 => Some("OBJ indices count from 1".to_string()),
+                    i if i < 0 && i.unsigned_abs() > seen[k] => {
+                        Some(format!("{} {} before this line", seen[k], KINDS[k]))
                     }
+                    i if i > 0 && i.unsigned_abs() > total[k] => {
+                        Some(format!("{} {} in the file", total[k], KINDS[k]))
+                    }
+                    _ => None,
+                };
+                if let Some(why) = why {
+                    return Err(format!(
+                        "line {}: face index `{w}` out of range ({why})",
+                        n + 1
+                    ));
                 }
             }
-            _ => {}
         }
     }
     Ok(())
@@ -259,8 +272,8 @@ mod tests {
         assert_eq!(
             face_indices_in_range(vt),
             Err(
-                "line 5: face index `1/9223372036854775807` out of range (the file has 6 \
-                 lines; 3 vertices, 1 texture coordinates and 0 normals before it)"
+                "line 5: face index `1/9223372036854775807` out of range (1 texture \
+                 coordinates in the file)"
                     .to_string()
             )
         );
@@ -274,6 +287,21 @@ mod tests {
         assert_eq!(
             face_indices_in_range(b"v 0 0 0\nvn 0 0 1\nf -1//-1 1//1 1//1"),
             Ok(())
+        );
+        // A vertex index past the vertices, after a comment and a blank line (tobj said
+        // "face vertex index out of bounds", with no line), and index 0.
+        let past = b"# a comment\n\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n";
+        assert_eq!(
+            face_indices_in_range(past),
+            Err("line 6: face index `7` out of range (3 vertices in the file)".to_string())
+        );
+        assert_eq!(
+            face_indices_in_range(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n"),
+            Err("line 4: face index `0` out of range (OBJ indices count from 1)".to_string())
+        );
+        assert_eq!(
+            face_indices_in_range(b"v 0 0 0\nv 1 0 0\nf -3 1 2\n"),
+            Err("line 3: face index `-3` out of range (2 vertices before this line)".to_string())
         );
     }
 
