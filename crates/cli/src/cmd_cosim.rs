@@ -30,7 +30,7 @@ pub struct Args {
     /// A scene file (JSON) or the name of a built-in scene (`shadelsi scenes` lists them).
     #[arg(long, default_value = shadelsi_scene::DEFAULT_SCENE)]
     pub scene: String,
-    /// Shading method: gouraud, bishop, kai-quad, kai-cubic, kai-smooth.
+    /// Shading method: gouraud, bishop, kai-quad, kai-cubic, kai-smooth, kai-adaptive.
     #[arg(long, default_value = "kai-cubic")]
     pub method: String,
     /// Hardware specification file (default: the built-in hw-spec/shadelsi.json).

@@ -20,7 +20,7 @@ pub struct Args {
     #[arg(long, default_value = shadelsi_scene::DEFAULT_SCENE)]
     pub scene: String,
     /// `all` (every chip method, then exact Phong) or a comma-separated list of gouraud,
-    /// bishop, kai-quad, kai-cubic, kai-smooth, phong.
+    /// bishop, kai-quad, kai-cubic, kai-smooth, kai-adaptive, phong.
     #[arg(long, default_value = "all")]
     pub methods: String,
     /// Print the table as one JSON object.

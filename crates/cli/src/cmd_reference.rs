@@ -17,7 +17,7 @@ pub struct Args {
     #[arg(long, default_value = shadelsi_scene::DEFAULT_SCENE)]
     pub scene: String,
     /// Shading method: phong (exact Phong shading), gouraud, bishop, kai-quad, kai-cubic,
-    /// kai-smooth (a chip method evaluated in f64).
+    /// kai-smooth, kai-adaptive (a chip method evaluated in f64).
     #[arg(long, default_value = "phong")]
     pub method: String,
     /// Hardware specification file (default: the built-in hw-spec/shadelsi.json).

@@ -43,19 +43,23 @@ pub struct Common {
     pub limits: SceneLimits,
 }
 
+/// The help heading of the scene limits.
+const LIMITS: &str = "Scene limits";
+
 /// The resource limits of a scene, taken by every command that loads one: past a limit the
 /// scene is refused before it is built (see `shadelsi_scene::Limits`, docs/scene-format.md).
+/// Each flag names its heading itself: a `next_help_heading` here would also head the options
+/// declared after the flattened struct in its command.
 #[derive(Args, Debug, Clone)]
-#[command(next_help_heading = "Scene limits")]
 pub struct SceneLimits {
     /// Most triangles a scene may have, over all its meshes (refused before they are made).
-    #[arg(long, value_name = "N", default_value_t = shadelsi_scene::DEFAULT_MAX_TRIANGLES)]
+    #[arg(long, value_name = "N", default_value_t = shadelsi_scene::DEFAULT_MAX_TRIANGLES, help_heading = LIMITS)]
     pub max_triangles: u64,
     /// Most spans (rows of triangles within the frame) a scene may make.
-    #[arg(long, value_name = "N", default_value_t = shadelsi_scene::DEFAULT_MAX_SPANS)]
+    #[arg(long, value_name = "N", default_value_t = shadelsi_scene::DEFAULT_MAX_SPANS, help_heading = LIMITS)]
     pub max_spans: u64,
     /// Largest scene or OBJ file read, in MiB (only regular files are read).
-    #[arg(long, value_name = "MIB", default_value_t = shadelsi_scene::DEFAULT_MAX_FILE_BYTES >> 20)]
+    #[arg(long, value_name = "MIB", default_value_t = shadelsi_scene::DEFAULT_MAX_FILE_BYTES >> 20, help_heading = LIMITS)]
     pub max_file_mib: u64,
 }
 
