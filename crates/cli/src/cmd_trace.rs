@@ -180,6 +180,17 @@ pub fn write_trace(
     if gtkw && out.as_os_str() == "-" {
         bail!("--gtkw: the save file names the dump file; it needs an --out file, not `-`");
     }
+    // The save file's place is checked before the dump is written, so that a failure does not
+    // leave a dump behind from a command that failed.
+    let gtkw_path = out.with_extension("gtkw");
+    if gtkw {
+        shadelsi_outfile::check(&gtkw_path).map_err(|e| {
+            anyhow!(
+                "--gtkw: {} (the save file is the dump's name with the extension .gtkw)",
+                e.0
+            )
+        })?;
+    }
     // The signal list (it depends on the spec only), to check the filter before anything runs
     // or is written.
     let signals = Chip::new(&spec, 1, 1).signals().to_vec();
@@ -237,17 +248,21 @@ pub fn write_trace(
     } else {
         "stopped by --max-clocks before the chip drained".to_string()
     };
-    let size = std::fs::metadata(out).map(|m| m.len()).unwrap_or(0);
+    // Standard output has no size to read back.
+    let wrote = match std::fs::metadata(out) {
+        Ok(m) if out.as_os_str() != "-" => {
+            format!("wrote {} ({output}, {} bytes)", out.display(), m.len())
+        }
+        _ => format!("wrote standard output ({output})"),
+    };
     outln!(
         "traced {traced} clocks ({start}..{end}, {how}), {selected} signals, \
-         scene {}, method {method}: wrote {} ({output}, {} bytes)",
+         scene {}, method {method}: {wrote}",
         scene.name,
-        out.display(),
-        size
     );
     if gtkw {
         let view = gtkw_first_span_view(span, start, end);
-        let path = out.with_extension("gtkw");
+        let path = gtkw_path;
         let dump = std::fs::canonicalize(out).unwrap_or_else(|_| out.to_path_buf());
         let text = gtkw_save_file(&GtkwView {
             dump: &dump.display().to_string(),

@@ -18,8 +18,9 @@ pub struct Args {
     /// Waveform format: vcd or fst (default: from the --out extension, .vcd or .fst; else vcd).
     #[arg(long, value_name = "vcd|fst")]
     pub format: Option<String>,
-    /// Also write a GTKWave save file beside the waveform (`<out>.gtkw`): the signals grouped
-    /// by the chip's blocks, each in a fitting radix, the first span's clocks in view.
+    /// Also write a GTKWave save file beside the waveform (its name with the extension .gtkw,
+    /// so x.vcd and x.fst share x.gtkw): the signals grouped by the chip's blocks, each in a
+    /// fitting radix, the first span's clocks in view.
     #[arg(long)]
     pub gtkw: bool,
     #[command(flatten)]

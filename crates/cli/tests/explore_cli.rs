@@ -163,3 +163,23 @@ fn out_is_written_through_a_symlink_with_the_usual_mode_and_dash_is_refused() {
         }
     }
 }
+
+#[test]
+fn an_unwritable_table_or_plot_is_refused_before_the_grid_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("grid.json"), GRID).unwrap();
+    for flag in ["--table", "--plot"] {
+        let o = shadelsi(
+            d,
+            &["explore", "grid.json", "--out", "e.jsonl", flag, "no/such/dir/x"],
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(&format!("{flag}: no/such/dir/x")), "{err}");
+        // Nothing was run or written.
+        for f in ["e.jsonl", "e.md", "e.png"] {
+            assert!(!d.join(f).exists(), "{flag}: {f} left behind");
+        }
+    }
+}

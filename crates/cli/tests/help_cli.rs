@@ -28,7 +28,11 @@ fn every_command_that_takes_a_method_names_them_all() {
     ] {
         let h = help(cmd);
         for m in Method::ALL {
-            assert!(h.contains(m.name()), "`{cmd} --help` does not name {}", m.name());
+            assert!(
+                h.contains(m.name()),
+                "`{cmd} --help` does not name {}",
+                m.name()
+            );
         }
     }
 }

@@ -168,3 +168,20 @@ fn cosim_dump_words_write_error_leaves_nothing() {
     assert!(!dir.path().join("w.hex").exists(), "a truncated w.hex");
     assert_eq!(temps(dir.path()), Vec::<String>::new());
 }
+
+#[test]
+fn a_save_file_that_cannot_be_written_leaves_no_dump() {
+    // The newcomer's case: `x.gtkw` is a directory; the VCD was written, then the command
+    // failed on the save file.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("x.gtkw")).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_shadelsi"))
+        .current_dir(dir.path())
+        .args(["vcd", "--scene", "triangle", "--out", "x.vcd", "--gtkw"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("x.gtkw: is a directory"), "{}", text(&o));
+    assert!(!dir.path().join("x.vcd").exists(), "a dump is left behind");
+    assert!(temps(dir.path()).is_empty());
+}

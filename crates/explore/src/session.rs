@@ -48,6 +48,18 @@ pub fn explore(
     plot: Option<PathBuf>,
     tick: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Done, ExploreError> {
+    // The table and the plot are checked before the grid runs (the run writes --out).
+    let (t, p) = run::beside(match &job {
+        Job::Run { options, .. } => &options.out,
+        Job::Merge { out, .. } => out,
+    });
+    let (table, png) = (table.unwrap_or(t), plot.unwrap_or(p));
+    for (flag, path) in [("--table", &table), ("--plot", &png)] {
+        if path.as_os_str() != "-" {
+            shadelsi_outfile::check(path)
+                .map_err(|e| ExploreError::Out(format!("{flag}: {}", e.0)))?;
+        }
+    }
     let (out, records, summary, torn_files) = match job {
         Job::Run { grid, options } => {
             let s = run::run(grid, &options, tick)?;
@@ -61,8 +73,6 @@ pub fn explore(
             (out, store::records(&lines), None, torn)
         }
     };
-    let (t, p) = run::beside(&out);
-    let (table, png) = (table.unwrap_or(t), plot.unwrap_or(p));
     let bytes = plot::png(&records)?;
     let markdown = frontier::markdown(&records);
     let write = |path: &Path, b: &[u8]| match path.as_os_str() == "-" {

@@ -118,6 +118,25 @@ pub fn target(path: &Path) -> Result<Target, OutError> {
     )))
 }
 
+/// Check, before any work, that `path` can be written: [`target`], and for a regular file
+/// that the directory it goes in exists (its temporary file is made there). A command checks
+/// every output this way first, so that one found unwritable after the others were written
+/// does not leave them behind from a command that failed.
+pub fn check(path: &Path) -> Result<Target, OutError> {
+    let t = target(path)?;
+    if let Target::Atomic(p) = &t {
+        let dir = parent_dir(p);
+        if !dir.is_dir() {
+            return Err(err(format!(
+                "{}: the directory {} does not exist",
+                path.display(),
+                dir.display()
+            )));
+        }
+    }
+    Ok(t)
+}
+
 /// The directory `path` is in (`.` for a bare name).
 pub fn parent_dir(path: &Path) -> PathBuf {
     match path.parent() {
