@@ -75,7 +75,8 @@ pub fn run(a: Args) -> Result<()> {
         )
     };
     out!("{text}");
-    if let Some(p) = &a.out {
+    // `--out -` is the standard output just written.
+    if let Some(p) = a.out.as_ref().filter(|p| p.as_os_str() != "-") {
         write_atomic(p, |f| {
             f.write_all(text.as_bytes())?;
             Ok(())

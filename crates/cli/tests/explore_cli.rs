@@ -172,7 +172,14 @@ fn an_unwritable_table_or_plot_is_refused_before_the_grid_runs() {
     for flag in ["--table", "--plot"] {
         let o = shadelsi(
             d,
-            &["explore", "grid.json", "--out", "e.jsonl", flag, "no/such/dir/x"],
+            &[
+                "explore",
+                "grid.json",
+                "--out",
+                "e.jsonl",
+                flag,
+                "no/such/dir/x",
+            ],
         );
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{err}");

@@ -288,3 +288,17 @@ fn an_uncreatable_output_names_the_path_asked_for_not_a_temporary_one() {
         "the message leaks a temporary name: {t}"
     );
 }
+
+#[test]
+fn machband_out_dash_prints_the_table_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = shadelsi(
+        dir.path(),
+        &["machband", "--scene", "triangle", "--out", "-"],
+    )
+    .output()
+    .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(out.matches("shared edges").count(), 1, "{out}");
+}

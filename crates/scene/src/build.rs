@@ -22,9 +22,9 @@ pub fn max_frame_side() -> u32 {
     crate::Limits::builtin().max_side()
 }
 /// A warning when the hw-spec's error budget does not keep the chip within 1 LSB of its
-/// method for this material (`Spec::error_bound`: for the built-in spec, beyond specular 1
-/// with shininess 256, or a shininess between 0 and 1, whose power curve is infinitely steep
-/// at 0).
+/// method for this material (`Spec::error_bound`: for the built-in spec and specular 1, from
+/// shininess 500 or so, and any shininess between 0 and 1, whose power curve is infinitely
+/// steep at 0).
 fn glossy_warning(spec: &shadelsi_spec::Spec, label: &str, m: &Material) -> Option<String> {
     let b = spec.error_bound(m.specular, m.shininess).total();
     (b >= 1.0).then(|| {

@@ -22,8 +22,14 @@ pub fn check(limits: &Limits, label: &str, m: &Material) -> Option<(String, Stri
     let max = max_diffuse(limits);
     let spec = limits.spec();
     let why = |what: &str, v: f64| {
+        // `255 x (diffuse + specular)`, not `255 x diffuse + specular`.
+        let term = if what.contains(' ') {
+            format!("({what})")
+        } else {
+            what.to_string()
+        };
         format!(
-            "{what} must be 0 to {max:.4}, got {v}: channel d ({}, below 2^{} output LSB) holds {} x {what} at N.L = 1",
+            "{what} must be 0 to {max:.4}, got {v}: channel d ({}, below 2^{} output LSB) holds {} x {term} at N.L = 1",
             spec.channels.d.q(),
             spec.channels.d.int_bits(),
             spec.output.full_scale(),
