@@ -4,7 +4,7 @@
 use crate::chip::Chip;
 use crate::fifo::BusIn;
 use crate::state::{Counters, Status};
-use crate::Probe;
+use crate::{signals, Probe};
 
 /// Totals of a run.
 #[derive(Debug, Clone, Copy, serde::Serialize)]
@@ -65,19 +65,40 @@ impl<'a> Driver<'a> {
         self.run_stepped(chip, probe, clocks)
     }
 
-    /// [`Driver::run`] clock by clock, each clock a [`Chip::step_probed`].
+    /// [`Driver::run`] clock by clock, each clock a [`Chip::step_probed`]. The probe's
+    /// [`Probe::wanted`] is asked once, and the snapshot is one buffer for the whole call.
     pub fn run_stepped<P: Probe>(&mut self, chip: &mut Chip, probe: &mut P, clocks: u64) -> bool {
+        if !P::ENABLED {
+            return self.run_steps(chip, clocks, |chip, bus| chip.step_inner(bus));
+        }
+        let want = probe.wanted();
+        let mut snap = [0u64; signals::NSIG];
+        signals::capture_state(chip, &mut snap, want);
+        self.run_steps(chip, clocks, |chip, bus| {
+            chip.step_traced(bus, probe, &mut snap, want)
+        })
+    }
+
+    /// Up to `clocks` clocks, each `step(chip, bus)` (which returns whether the word was
+    /// accepted), until the chip is done.
+    #[inline(always)]
+    fn run_steps(
+        &mut self,
+        chip: &mut Chip,
+        clocks: u64,
+        mut step: impl FnMut(&mut Chip, BusIn) -> bool,
+    ) -> bool {
         let mut left = clocks;
         // While words remain the chip cannot be done: no need to ask every clock.
         while left > 0 && self.next < self.words.len() {
-            if chip.step_probed(self.bus(), probe) {
+            if step(chip, self.bus()) {
                 self.next += 1;
             }
             left -= 1;
         }
         let eos = self.bus();
         while left > 0 && !chip.done() {
-            chip.step_probed(eos, probe);
+            step(chip, eos);
             left -= 1;
         }
         chip.done()

@@ -9,7 +9,11 @@
 //! Every width, format, opcode and mode comes from a [`shadelsi_spec::Spec`]. The model knows
 //! nothing of files or trace formats: it hands a per-clock snapshot of its signals to an
 //! optional [`Probe`], capturing only the blocks whose signals the probe wants
-//! ([`Probe::wanted`]). With [`NoProbe`], [`Driver::run`] (`driver`) runs the fast path
+//! ([`Probe::wanted`], asked once a run). A traced run keeps one snapshot from clock to clock
+//! and captures the registered signals after each clock for the next, except those a clock
+//! that starts drained leaves as they were (the array's and the pipeline's); such a clock is
+//! stepped in a shorter form ([`Chip::step`] takes it whenever the chip is drained). With
+//! [`NoProbe`], [`Driver::run`] (`driver`) runs the fast path
 //! (`fast/`), an accelerator of the clock: it simulates the array and the front end apart while
 //! a span is in the array, and runs the decoder over a batch of words while the array waits
 //! for one, and wherever it hands back it leaves the state stepping leaves (checked on the
@@ -75,7 +79,8 @@ pub trait Probe {
     /// False for a probe that ignores snapshots; the model then builds none.
     const ENABLED: bool = true;
     /// The signals this probe reads, bit `i` for signal `i` ([`SignalId`]); the model may
-    /// leave the others 0 in the snapshot. Default: all.
+    /// leave the others 0 in the snapshot. Asked once per [`Driver::run`] (and per
+    /// [`Chip::step_probed`]): the set must not change during a run. Default: all.
     #[inline(always)]
     fn wanted(&self) -> u64 {
         u64::MAX

@@ -123,6 +123,9 @@ pub(crate) fn build(spec: &Spec) -> Vec<Signal> {
 /// Signals in a snapshot.
 pub(crate) const NSIG: usize = SignalId::Count as usize;
 
+/// One clock's snapshot, indexed by [`SignalId`].
+pub(crate) type Snapshot = [u64; NSIG];
+
 /// The signals `first..=last` as a [`crate::Probe::wanted`] set.
 const fn span(first: SignalId, last: SignalId) -> u64 {
     (u64::MAX >> (63 - last as u32)) & (u64::MAX << first as u32)
@@ -133,7 +136,7 @@ pub(crate) const ALL: u64 = span(SignalId::BusValid, SignalId::WrPass);
 /// The groups the snapshot is captured in: a probe that wants none of a group's signals
 /// costs no capture of it. Each group is one block's signals, in the list's order.
 const BUS: u64 = span(SignalId::BusValid, SignalId::BusEos);
-const FRONT: u64 = span(SignalId::FifoLevel, SignalId::DecTptr);
+pub(crate) const FRONT: u64 = span(SignalId::FifoLevel, SignalId::DecTptr);
 const ARRAY: u64 = span(SignalId::ArrayActive, SignalId::SpanDz);
 const OUT: u64 = span(SignalId::OutValid, SignalId::OutPix);
 const WR: u64 = span(SignalId::WrValid, SignalId::WrPass);
@@ -141,7 +144,7 @@ const _: () = assert!(NSIG <= 64 && BUS | FRONT | ARRAY | OUT | WR == ALL);
 
 /// Registered state at the start of the clock, of the groups `want` touches.
 #[inline(always)]
-pub(crate) fn capture_state(chip: &Chip, out: &mut [u64; NSIG], want: u64) {
+pub(crate) fn capture_state(chip: &Chip, out: &mut Snapshot, want: u64) {
     use SignalId as S;
     if want & FRONT != 0 {
         out[S::FifoLevel as usize] = chip.fifo_len as u64;
@@ -186,7 +189,7 @@ pub(crate) fn capture_state(chip: &Chip, out: &mut [u64; NSIG], want: u64) {
 
 /// Inputs and combinational outputs of the clock just stepped, of the groups `want` touches.
 #[inline(always)]
-pub(crate) fn capture_comb(chip: &Chip, out: &mut [u64; NSIG], want: u64) {
+pub(crate) fn capture_comb(chip: &Chip, out: &mut Snapshot, want: u64) {
     use SignalId as S;
     let c = &chip.comb;
     if want & BUS != 0 {
