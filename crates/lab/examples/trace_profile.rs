@@ -11,7 +11,10 @@ use shadelsi_trace::{Format, FstSink, Sink, Window};
 struct Sum(u64);
 impl shadelsi_hw::Probe for Sum {
     fn clock(&mut self, _: u64, values: &[u64]) {
-        self.0 = values.iter().fold(self.0, |a, &v| a.rotate_left(1) ^ v);
+        // The values folded as a tree, then into the running sum: a fold through every value in
+        // turn would be a chain of 78 dependent operations a clock (22 ns at 3.5 GHz), the probe's
+        // cost rather than the model's.
+        self.0 = self.0.rotate_left(1) ^ values.iter().fold(0, |a, &v| a ^ v);
     }
 }
 
