@@ -40,6 +40,8 @@ mod csv;
 mod diff;
 mod fields;
 mod fst;
+mod fst_block;
+mod fst_head;
 mod gtkw;
 mod jsonl;
 mod num;
@@ -49,7 +51,8 @@ mod window;
 
 pub use csv::CsvSink;
 pub use diff::{diff_trace_files, diff_traces, DiffReport, Divergence, LengthMismatch, Side};
-pub use fst::FstSink;
+pub use fst::{FstOptions, FstSink, FST_BLOCK_CLOCKS};
+pub use fst_block::FstPack;
 pub use gtkw::{
     gtkw_first_span_view, gtkw_group, gtkw_group_count, gtkw_save_file, gtkw_trace_name, FirstSpan,
     GtkwView, GTKW_GROUPS,

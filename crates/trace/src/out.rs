@@ -83,6 +83,11 @@ pub(crate) trait Records: Record + Clone + Send + 'static {
     }
     /// Append what follows the last record; `last` is the last clock formatted, if any.
     fn end(&mut self, _last: Option<u64>, _out: &mut Chunk) {}
+    /// Clocks in a full batch, for a format that wants its own (FST: a batch is a block);
+    /// `None`: about [`BATCH_BYTES`] of values.
+    fn batch_clocks(&self) -> Option<usize> {
+        None
+    }
 }
 
 /// One record per clock, written from position 0 of a [`Dst`].
@@ -218,7 +223,9 @@ pub(crate) struct Pipe<W: Write, F: Records> {
 
 impl<W: Write, F: Records> Pipe<W, F> {
     pub(crate) fn new(w: W, fmt: F, sel: Vec<usize>, clocks: ClockRange) -> Pipe<W, F> {
-        let cap = (BATCH_BYTES / (8 * (sel.len() + 1))).clamp(64, 1 << 16);
+        let cap = fmt
+            .batch_clocks()
+            .unwrap_or((BATCH_BYTES / (8 * (sel.len() + 1))).clamp(64, 1 << 16));
         Pipe {
             w: Some(w),
             error: None,

@@ -276,10 +276,18 @@ fn long_fst_holds_every_value_across_blocks() {
     for (window, sel, inside) in windows() {
         let sigs = signals();
         // Small blocks: the file has many value change blocks.
-        let mut sink =
-            shadelsi_trace::FstSink::new(io::Cursor::new(Vec::new()), &sigs, &window, PERIOD_NS)
-                .unwrap()
-                .with_block_bytes(20_000);
+        let opts = shadelsi_trace::FstOptions {
+            block_clocks: 500,
+            ..Default::default()
+        };
+        let mut sink = shadelsi_trace::FstSink::with_options(
+            io::Cursor::new(Vec::new()),
+            &sigs,
+            &window,
+            PERIOD_NS,
+            opts,
+        )
+        .unwrap();
         feed(&mut sink, &run);
         let bytes = sink.finish().unwrap().into_inner();
         let mut wave = wellen::simple::read_from_reader(io::Cursor::new(bytes)).unwrap();

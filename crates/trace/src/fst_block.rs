@@ -1,0 +1,541 @@
+//! FST value change blocks, encoded straight from a batch's integer values.
+//!
+//! A block is complete in itself: its start and end time, a frame (every handle's value at the
+//! start time, as ASCII digits), the wave data (one chain of changes per handle that changes),
+//! the position table of those chains, and the time table (the block's times, a varint delta
+//! each). A chain entry is the distance in time-table entries from the handle's previous
+//! change (from entry 0 for its first), then the value: for a 1-bit handle both in one varint,
+//! `delta << 2 | bit << 1`; for a wider one `delta << 1`, then its bits most significant first,
+//! packed into whole bytes and padded with zeros at the end.
+//!
+//! So a batch of clocks, with the values of the record before it, is a block that any thread
+//! can encode: this is a [`Records`] format of the trace pipeline (crates/trace/src/out.rs),
+//! whose batches become blocks. Each clock has two time-table entries, `clk` rising with the
+//! clock's values and falling at the half period.
+
+use crate::fst_head::{put_svarint, put_varint, BLOCK_VALUE_CHANGES};
+use crate::num::Dst;
+use crate::out::{Chunk, Record, Records};
+use lz4_flex::block::{compress_into_with_table, get_maximum_output_size, CompressTable};
+use std::sync::{Arc, Mutex};
+
+/// How the chains of a value change block are packed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum FstPack {
+    /// Each chain that shrinks under LZ4 is stored LZ4-packed (GTKWave's `fst4` packing, which
+    /// every FST reader reads), the others as they are.
+    #[default]
+    Lz4,
+    /// Every chain as it is: larger files, written faster.
+    Raw,
+}
+
+impl std::str::FromStr for FstPack {
+    type Err = String;
+    fn from_str(s: &str) -> Result<FstPack, String> {
+        match s.to_ascii_lowercase().as_str() {
+            "lz4" => Ok(FstPack::Lz4),
+            "raw" | "none" => Ok(FstPack::Raw),
+            other => Err(format!("unknown FST packing `{other}`: expected lz4 or raw")),
+        }
+    }
+}
+
+impl std::fmt::Display for FstPack {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            FstPack::Lz4 => "lz4",
+            FstPack::Raw => "raw",
+        })
+    }
+}
+
+/// The wave data's pack type byte: LZ4 (a chain's length 0 says it is stored as it is).
+const PACK_LZ4: u8 = b'4';
+/// Chains shorter than this are stored as they are (as libfst does: LZ4 does not pay there).
+const MIN_PACK: usize = 32;
+/// Clocks of a batch scanned signal by signal at a time: their values stay in the cache.
+const TILE: usize = 256;
+/// The bytes a chain entry takes at most past its value: a varint of a 32-bit word.
+const MAX_VLI: usize = 5;
+/// Room past a chain's last entry: values are stored as whole 8-byte words.
+const SLACK: usize = 8;
+
+/// What every block of a file shares: the handles' columns and widths, and the clock.
+pub(crate) struct Shape {
+    /// The handles after `clk` (handle `k + 2` is `cols[k]`): the column in a batch's values
+    /// and the width.
+    pub cols: Vec<(usize, u32)>,
+    pub ticks_per_clock: u64,
+    pub pack: FstPack,
+    /// Clocks in a block (the pipe's batch).
+    pub block_clocks: usize,
+    /// The file before the first block: header, hierarchy, geometry.
+    pub head: Vec<u8>,
+}
+
+impl Shape {
+    /// The handles, `clk` included.
+    pub fn handles(&self) -> usize {
+        self.cols.len() + 1
+    }
+
+    /// A block of one time `end` with no change, whose frame holds `values` (all unknown when
+    /// `None`): the end of the dump.
+    pub fn end_block(&self, start: u64, end: u64, values: Option<&[u64]>) -> Vec<u8> {
+        let mut b = BlockWriter::begin(Vec::new(), start, end);
+        frame(&mut b.out, self, values);
+        let handles = self.handles();
+        put_varint(&mut b.out, handles as u64);
+        b.out.push(PACK_LZ4);
+        let mut positions = Vec::new();
+        put_varint(&mut positions, (handles as u64) << 1);
+        b.out.extend_from_slice(&positions);
+        b.out.extend_from_slice(&(positions.len() as u64).to_be_bytes());
+        let mut times = Vec::new();
+        put_varint(&mut times, end);
+        b.out.extend_from_slice(&times);
+        for v in [times.len() as u64, times.len() as u64, 1] {
+            b.out.extend_from_slice(&v.to_be_bytes());
+        }
+        b.finish(0)
+    }
+}
+
+/// The first clock after the batches formatted so far, and its values: the end of the dump.
+#[derive(Default)]
+pub(crate) struct Tally {
+    pub blocks: u64,
+    /// The last clock formatted and its values (in batch column order).
+    pub last: Option<(u64, Vec<u64>)>,
+}
+
+/// One handle's chain of changes in the block being encoded.
+#[derive(Clone, Default)]
+struct Chain {
+    /// `buf[..len]` is the chain; the rest is room (see [`SLACK`]).
+    buf: Vec<u8>,
+    len: usize,
+    /// The time-table entry of the last change.
+    last: u32,
+    /// The last value as stored: shifted to the top of the word (wider handles) or the bit.
+    prev: u64,
+}
+
+/// An LZ4 hash table of its own for each formatter (a clone starts with an empty one).
+struct Lz4Table(CompressTable);
+
+impl Clone for Lz4Table {
+    fn clone(&self) -> Lz4Table {
+        Lz4Table(CompressTable::default())
+    }
+}
+
+/// The FST block format of the trace pipeline (see the module doc).
+#[derive(Clone)]
+pub(crate) struct Blocks {
+    shape: Arc<Shape>,
+    tally: Arc<Mutex<Tally>>,
+    chains: Vec<Chain>,
+    /// The `clk` chain of a block of `clk.0` clocks (the same in every block of that many).
+    clk: (usize, Vec<u8>),
+    times: Vec<u8>,
+    positions: Vec<u8>,
+    table: Lz4Table,
+}
+
+impl Blocks {
+    pub fn new(shape: Arc<Shape>, tally: Arc<Mutex<Tally>>) -> Blocks {
+        Blocks {
+            chains: vec![Chain::default(); shape.cols.len()],
+            shape,
+            tally,
+            clk: (0, Vec::new()),
+            times: Vec::new(),
+            positions: Vec::new(),
+            table: Lz4Table(CompressTable::default()),
+        }
+    }
+
+    /// Fill the chains with the changes of a batch of `m` clocks (`n` values each).
+    fn scan(&mut self, values: &[u64], n: usize, prev: Option<&[u64]>) {
+        let m = values.len() / n.max(1);
+        for (c, &(col, width)) in self.chains.iter_mut().zip(&self.shape.cols) {
+            let room = m * (MAX_VLI + (width as usize).div_ceil(8)) + SLACK;
+            if c.buf.len() < room {
+                c.buf.resize(room, 0);
+            }
+            c.len = 0;
+            c.last = 0;
+            let first = stored(values[col], width);
+            // The frame holds the record before the batch: only changes from it are entries.
+            // Before the first record the frame is unknown, and every handle changes.
+            if prev.map_or(true, |p| stored(p[col], width) != first) {
+                put_change(c, 0, first, width);
+            }
+            c.prev = first;
+        }
+        let mut k0 = 1;
+        while k0 < m {
+            let k1 = (k0 + TILE).min(m);
+            for (c, &(col, width)) in self.chains.iter_mut().zip(&self.shape.cols) {
+                if width == 1 {
+                    scan_bit(c, values, n, col, k0, k1);
+                } else {
+                    scan_vector(c, values, n, col, k0, k1, width);
+                }
+            }
+            k0 = k1;
+        }
+    }
+
+    /// The `clk` chain of a block of `m` clocks: rising at entry 0 (from the frame's 0, or
+    /// unknown before the first record), then falling and rising an entry apart.
+    fn clk_chain(&mut self, m: usize) -> &[u8] {
+        if self.clk.0 != m {
+            let c = &mut self.clk.1;
+            c.clear();
+            c.push(1 << 1);
+            for e in 1..2 * m {
+                c.push((1 << 2) | (((e & 1 == 0) as u8) << 1));
+            }
+            self.clk.0 = m;
+        }
+        &self.clk.1
+    }
+
+    /// The time table of `clocks`: a rise and a fall each, as varint deltas from 0.
+    fn time_table(&mut self, clocks: &[u64]) {
+        let tpc = self.shape.ticks_per_clock;
+        let half = tpc / 2;
+        self.times.clear();
+        let mut at = 0u64;
+        for &c in clocks {
+            let rise = c.saturating_mul(tpc);
+            put_varint(&mut self.times, rise - at);
+            put_varint(&mut self.times, half);
+            at = rise + half;
+        }
+    }
+
+    /// Append the block of a batch whose chains and time table are filled.
+    fn write_block(&mut self, clocks: &[u64], prev: Option<&[u64]>, out: &mut Chunk) {
+        let tpc = self.shape.ticks_per_clock;
+        let half = tpc / 2;
+        let first = clocks[0].saturating_mul(tpc);
+        // The block starts where the previous one ended (the fall of the clock before), the
+        // first one at 0.
+        let start = match prev {
+            Some(_) => first.saturating_sub(tpc - half),
+            None => 0,
+        };
+        let end = clocks[clocks.len() - 1].saturating_mul(tpc) + half;
+        let mut head = BlockWriter::begin(Vec::new(), start, end);
+        frame(&mut head.out, &self.shape, prev);
+        let handles = self.shape.handles();
+        put_varint(&mut head.out, handles as u64);
+        let block_at = out.pos;
+        out.put(&head.out);
+        // The wave data, positions from the pack type byte.
+        let vc_start = out.pos;
+        out.put(&[PACK_LZ4]);
+        self.positions.clear();
+        let pack = self.shape.pack;
+        let mut at_prev = 0usize;
+        let mut zeros = 0u64;
+        let mut memory = 0u64;
+        let m = clocks.len();
+        self.clk_chain(m);
+        let (clk, chains, table) = (&self.clk.1, &self.chains, &mut self.table.0);
+        let all = std::iter::once(&clk[..]).chain(chains.iter().map(|c| &c.buf[..c.len]));
+        for data in all {
+            if data.is_empty() {
+                zeros += 1;
+                continue;
+            }
+            if zeros > 0 {
+                put_varint(&mut self.positions, zeros << 1);
+                zeros = 0;
+            }
+            let at = out.pos - vc_start;
+            put_svarint(&mut self.positions, (((at - at_prev) as i64) << 1) | 1);
+            at_prev = at;
+            memory += data.len() as u64;
+            put_chain(out, data, pack, table);
+        }
+        if zeros > 0 {
+            put_varint(&mut self.positions, zeros << 1);
+        }
+        out.put(&self.positions);
+        out.put(&(self.positions.len() as u64).to_be_bytes());
+        put_time_table(out, &self.times, 2 * m as u64);
+        let len = (out.pos - block_at - 1) as u64;
+        out.buf[block_at + 1..block_at + 9].copy_from_slice(&len.to_be_bytes());
+        out.buf[block_at + 25..block_at + 33].copy_from_slice(&memory.to_be_bytes());
+    }
+}
+
+/// The value of a handle as its chain stores it: the bit, or the bits at the top of the word
+/// (so the shift drops any bits above the width).
+#[inline(always)]
+fn stored(v: u64, width: u32) -> u64 {
+    if width == 1 {
+        v & 1
+    } else {
+        v << (64 - width)
+    }
+}
+
+/// Append a change at time-table entry `entry` to `c` (whose `buf` has room).
+#[inline(always)]
+fn put_change(c: &mut Chain, entry: u32, value: u64, width: u32) {
+    let delta = entry - c.last;
+    c.last = entry;
+    if width == 1 {
+        c.len = put_vli(&mut c.buf, c.len, (delta << 2) | ((value as u32) << 1));
+    } else {
+        c.len = put_vli(&mut c.buf, c.len, delta << 1);
+        c.buf.put(c.len, &value.to_be_bytes());
+        c.len += (width as usize).div_ceil(8);
+    }
+}
+
+/// Store the varint `v` at `pos` of `buf`; return the position after it.
+#[inline(always)]
+fn put_vli(buf: &mut [u8], pos: usize, v: u32) -> usize {
+    if v < 0x80 {
+        buf[pos] = v as u8;
+        pos + 1
+    } else {
+        put_vli_long(buf, pos, v)
+    }
+}
+
+#[inline(never)]
+fn put_vli_long(buf: &mut [u8], mut pos: usize, mut v: u32) -> usize {
+    while v >= 0x80 {
+        buf[pos] = v as u8 | 0x80;
+        v >>= 7;
+        pos += 1;
+    }
+    buf[pos] = v as u8;
+    pos + 1
+}
+
+/// The changes of a 1-bit handle over clocks `k0..k1` of the batch.
+#[inline(never)]
+fn scan_bit(c: &mut Chain, values: &[u64], n: usize, col: usize, k0: usize, k1: usize) {
+    let (mut pos, mut last, mut prev) = (c.len, c.last, c.prev);
+    let buf = &mut c.buf[..];
+    let column = values[k0 * n + col..].iter().step_by(n);
+    for (k, &v) in (k0..k1).zip(column) {
+        let bit = v & 1;
+        if bit != prev {
+            prev = bit;
+            let entry = 2 * k as u32;
+            pos = put_vli(buf, pos, ((entry - last) << 2) | ((bit as u32) << 1));
+            last = entry;
+        }
+    }
+    (c.len, c.last, c.prev) = (pos, last, prev);
+}
+
+/// The changes of a handle of `width` (2 to 64) bits over clocks `k0..k1` of the batch.
+#[inline(never)]
+fn scan_vector(
+    c: &mut Chain,
+    values: &[u64],
+    n: usize,
+    col: usize,
+    k0: usize,
+    k1: usize,
+    width: u32,
+) {
+    let (mut pos, mut last, mut prev) = (c.len, c.last, c.prev);
+    let shift = 64 - width;
+    let bytes = (width as usize).div_ceil(8);
+    let buf = &mut c.buf[..];
+    let column = values[k0 * n + col..].iter().step_by(n);
+    for (k, &v) in (k0..k1).zip(column) {
+        let top = v << shift;
+        if top != prev {
+            prev = top;
+            let entry = 2 * k as u32;
+            pos = put_vli(buf, pos, (entry - last) << 1);
+            buf.put(pos, &top.to_be_bytes());
+            pos += bytes;
+            last = entry;
+        }
+    }
+    (c.len, c.last, c.prev) = (pos, last, prev);
+}
+
+/// Append a chain: its unpacked length and the LZ4 block where that is shorter, else 0 and the
+/// chain as it is.
+fn put_chain(out: &mut Chunk, data: &[u8], pack: FstPack, table: &mut CompressTable) {
+    if pack == FstPack::Lz4 && data.len() >= MIN_PACK {
+        let mut len = Vec::with_capacity(MAX_VLI);
+        put_varint(&mut len, data.len() as u64);
+        out.reserve(len.len() + get_maximum_output_size(data.len()));
+        let at = out.pos + len.len();
+        if let Ok(packed) = compress_into_with_table(data, &mut out.buf[at..], table) {
+            if packed < data.len() {
+                out.put(&len);
+                out.pos += packed;
+                return;
+            }
+        }
+    }
+    out.put(&[0]);
+    out.put(data);
+}
+
+/// Append the time table (`entries` varint deltas in `times`), zlib-packed where that is
+/// shorter, and its three lengths.
+fn put_time_table(out: &mut Chunk, times: &[u8], entries: u64) {
+    let packed = miniz_oxide::deflate::compress_to_vec_zlib(times, 1);
+    let stored = if packed.len() < times.len() {
+        &packed[..]
+    } else {
+        times
+    };
+    out.put(stored);
+    for v in [times.len() as u64, stored.len() as u64, entries] {
+        out.put(&v.to_be_bytes());
+    }
+}
+
+/// Append the frame: every handle's value at the block's start as ASCII digits (`clk` low,
+/// the others from `values`), or all unknown before the first record; with its lengths.
+fn frame(out: &mut Vec<u8>, shape: &Shape, values: Option<&[u64]>) {
+    let bits: usize = 1 + shape.cols.iter().map(|&(_, w)| w as usize).sum::<usize>();
+    put_varint(out, bits as u64);
+    put_varint(out, bits as u64); // stored as it is
+    put_varint(out, shape.handles() as u64);
+    match values {
+        None => out.resize(out.len() + bits, b'x'),
+        Some(v) => {
+            out.push(b'0');
+            for &(col, width) in &shape.cols {
+                out.extend((0..width).rev().map(|i| b'0' + ((v[col] >> i) & 1) as u8));
+            }
+        }
+    }
+}
+
+/// A block's first fields: type, length and memory (patched by [`BlockWriter::finish`]),
+/// start and end time.
+struct BlockWriter {
+    out: Vec<u8>,
+}
+
+impl BlockWriter {
+    fn begin(mut out: Vec<u8>, start: u64, end: u64) -> BlockWriter {
+        out.push(BLOCK_VALUE_CHANGES);
+        for v in [0, start, end, 0] {
+            out.extend_from_slice(&v.to_be_bytes());
+        }
+        BlockWriter { out }
+    }
+
+    /// The block with its length and the memory a reader needs for its unpacked chains.
+    fn finish(mut self, memory: u64) -> Vec<u8> {
+        let len = (self.out.len() - 1) as u64;
+        self.out[1..9].copy_from_slice(&len.to_be_bytes());
+        self.out[25..33].copy_from_slice(&memory.to_be_bytes());
+        self.out
+    }
+}
+
+impl Record for Blocks {
+    /// Not used: [`Records::format`] writes whole blocks, never one record at a time.
+    fn room(&self) -> usize {
+        0
+    }
+
+    /// Not used (see [`Blocks::room`]): writes nothing.
+    fn write<D: Dst + ?Sized>(&mut self, _buf: &mut D, _clock: u64, _values: &[u64]) -> usize {
+        0
+    }
+}
+
+impl Records for Blocks {
+    const MONOTONIC: bool = true;
+
+    fn batch_clocks(&self) -> Option<usize> {
+        Some(self.shape.block_clocks)
+    }
+
+    fn start(&mut self, out: &mut Chunk) {
+        out.put(&self.shape.head);
+    }
+
+    /// The block of a batch.
+    fn format(
+        &mut self,
+        clocks: &[u64],
+        values: &[u64],
+        width: usize,
+        prev: Option<&[u64]>,
+        out: &mut Chunk,
+    ) {
+        if clocks.is_empty() {
+            return;
+        }
+        self.scan(values, width, prev);
+        self.time_table(clocks);
+        self.write_block(clocks, prev, out);
+        let last = clocks[clocks.len() - 1];
+        let row = &values[values.len() - width..];
+        let mut t = self.tally.lock().unwrap_or_else(|e| e.into_inner());
+        t.blocks += 1;
+        if t.last.as_ref().map_or(true, |(c, _)| *c < last) {
+            t.last = Some((last, row.to_vec()));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn chain_of(width: u32, values: &[u64]) -> Vec<u8> {
+        let shape = Arc::new(Shape {
+            cols: vec![(0, width)],
+            ticks_per_clock: 2,
+            pack: FstPack::Raw,
+            block_clocks: 64,
+            head: Vec::new(),
+        });
+        let mut b = Blocks::new(shape, Arc::default());
+        b.scan(values, 1, None);
+        b.chains[0].buf[..b.chains[0].len].to_vec()
+    }
+
+    #[test]
+    fn bit_changes_are_delta_and_bit_in_one_varint() {
+        // Clocks 0, 1 (no change), 2, 3: entries 0, 4 and 6 (two a clock).
+        assert_eq!(chain_of(1, &[1, 1, 0, 1]), [0b10, 4 << 2, (2 << 2) | 0b10]);
+    }
+
+    #[test]
+    fn vector_changes_are_left_aligned_bytes() {
+        // 12 bits 0xabc: 1010_1011 1100_0000.
+        assert_eq!(chain_of(12, &[0xabc]), [0, 0xab, 0xc0]);
+        // Bits above the width are not part of the value: no change at clock 1.
+        assert_eq!(
+            chain_of(4, &[0x5, 0x15, 0x6]),
+            [0, 0x50, 4 << 1, 0x60],
+            "only the low 4 bits"
+        );
+        assert_eq!(chain_of(64, &[u64::MAX]), [0, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff]);
+    }
+
+    #[test]
+    fn long_deltas_take_more_varint_bytes() {
+        let mut v = vec![0u64; 100];
+        v[99] = 1;
+        // Entry 198: delta 198 << 1 = 396 = 0x18c.
+        assert_eq!(chain_of(2, &v), [0, 0x00, 0x8c, 0x03, 0x40]);
+    }
+}
