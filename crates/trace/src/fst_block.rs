@@ -13,6 +13,7 @@
 //! whose batches become blocks. Each clock has two time-table entries, `clk` rising with the
 //! clock's values and falling at the half period.
 
+use crate::fst_chain::Chains;
 use crate::fst_head::{put_svarint, put_varint, BLOCK_VALUE_CHANGES};
 use crate::num::Dst;
 use crate::out::{Chunk, Record, Records};
@@ -36,7 +37,9 @@ impl std::str::FromStr for FstPack {
         match s.to_ascii_lowercase().as_str() {
             "lz4" => Ok(FstPack::Lz4),
             "raw" | "none" => Ok(FstPack::Raw),
-            other => Err(format!("unknown FST packing `{other}`: expected lz4 or raw")),
+            other => Err(format!(
+                "unknown FST packing `{other}`: expected lz4 or raw"
+            )),
         }
     }
 }
@@ -52,14 +55,12 @@ impl std::fmt::Display for FstPack {
 
 /// The wave data's pack type byte: LZ4 (a chain's length 0 says it is stored as it is).
 const PACK_LZ4: u8 = b'4';
+/// Bytes of a chain's start packed to see whether the chain packs.
+const PROBE: usize = 2048;
 /// Chains shorter than this are stored as they are (as libfst does: LZ4 does not pay there).
 const MIN_PACK: usize = 32;
-/// Clocks of a batch scanned signal by signal at a time: their values stay in the cache.
-const TILE: usize = 256;
-/// The bytes a chain entry takes at most past its value: a varint of a 32-bit word.
-const MAX_VLI: usize = 5;
-/// Room past a chain's last entry: values are stored as whole 8-byte words.
-const SLACK: usize = 8;
+/// Bytes of the varint of a chain's length at most.
+const MAX_VLI: usize = 10;
 
 /// What every block of a file shares: the handles' columns and widths, and the clock.
 pub(crate) struct Shape {
@@ -91,7 +92,8 @@ impl Shape {
         let mut positions = Vec::new();
         put_varint(&mut positions, (handles as u64) << 1);
         b.out.extend_from_slice(&positions);
-        b.out.extend_from_slice(&(positions.len() as u64).to_be_bytes());
+        b.out
+            .extend_from_slice(&(positions.len() as u64).to_be_bytes());
         let mut times = Vec::new();
         put_varint(&mut times, end);
         b.out.extend_from_slice(&times);
@@ -110,18 +112,6 @@ pub(crate) struct Tally {
     pub last: Option<(u64, Vec<u64>)>,
 }
 
-/// One handle's chain of changes in the block being encoded.
-#[derive(Clone, Default)]
-struct Chain {
-    /// `buf[..len]` is the chain; the rest is room (see [`SLACK`]).
-    buf: Vec<u8>,
-    len: usize,
-    /// The time-table entry of the last change.
-    last: u32,
-    /// The last value as stored: shifted to the top of the word (wider handles) or the bit.
-    prev: u64,
-}
-
 /// An LZ4 hash table of its own for each formatter (a clone starts with an empty one).
 struct Lz4Table(CompressTable);
 
@@ -131,14 +121,24 @@ impl Clone for Lz4Table {
     }
 }
 
+/// The stored `clk` chain of a block of `.0` clocks (a clone starts empty).
+#[derive(Default)]
+struct ClkCache(usize, Chunk);
+
+impl Clone for ClkCache {
+    fn clone(&self) -> ClkCache {
+        ClkCache::default()
+    }
+}
+
 /// The FST block format of the trace pipeline (see the module doc).
 #[derive(Clone)]
 pub(crate) struct Blocks {
     shape: Arc<Shape>,
     tally: Arc<Mutex<Tally>>,
-    chains: Vec<Chain>,
+    chains: Chains,
     /// The `clk` chain of a block of `clk.0` clocks (the same in every block of that many).
-    clk: (usize, Vec<u8>),
+    clk: ClkCache,
     times: Vec<u8>,
     positions: Vec<u8>,
     table: Lz4Table,
@@ -146,62 +146,37 @@ pub(crate) struct Blocks {
 
 impl Blocks {
     pub fn new(shape: Arc<Shape>, tally: Arc<Mutex<Tally>>) -> Blocks {
+        // The widths in column order.
+        let mut widths = vec![1; shape.cols.len()];
+        for &(col, w) in &shape.cols {
+            widths[col] = w;
+        }
         Blocks {
-            chains: vec![Chain::default(); shape.cols.len()],
+            chains: Chains::new(&widths),
             shape,
             tally,
-            clk: (0, Vec::new()),
+            clk: ClkCache::default(),
             times: Vec::new(),
             positions: Vec::new(),
             table: Lz4Table(CompressTable::default()),
         }
     }
 
-    /// Fill the chains with the changes of a batch of `m` clocks (`n` values each).
-    fn scan(&mut self, values: &[u64], n: usize, prev: Option<&[u64]>) {
-        let m = values.len() / n.max(1);
-        for (c, &(col, width)) in self.chains.iter_mut().zip(&self.shape.cols) {
-            let room = m * (MAX_VLI + (width as usize).div_ceil(8)) + SLACK;
-            if c.buf.len() < room {
-                c.buf.resize(room, 0);
-            }
-            c.len = 0;
-            c.last = 0;
-            let first = stored(values[col], width);
-            // The frame holds the record before the batch: only changes from it are entries.
-            // Before the first record the frame is unknown, and every handle changes.
-            if prev.map_or(true, |p| stored(p[col], width) != first) {
-                put_change(c, 0, first, width);
-            }
-            c.prev = first;
-        }
-        let mut k0 = 1;
-        while k0 < m {
-            let k1 = (k0 + TILE).min(m);
-            for (c, &(col, width)) in self.chains.iter_mut().zip(&self.shape.cols) {
-                if width == 1 {
-                    scan_bit(c, values, n, col, k0, k1);
-                } else {
-                    scan_vector(c, values, n, col, k0, k1, width);
-                }
-            }
-            k0 = k1;
-        }
-    }
-
-    /// The `clk` chain of a block of `m` clocks: rising at entry 0 (from the frame's 0, or
-    /// unknown before the first record), then falling and rising an entry apart.
-    fn clk_chain(&mut self, m: usize) -> &[u8] {
+    /// The `clk` chain of a block of `m` clocks as stored (packed), and its unpacked length:
+    /// rising at entry 0 (from the frame's 0, or unknown before the first record), then
+    /// falling and rising an entry apart. The same in every block of `m` clocks: made once.
+    fn clk_chain(&mut self, m: usize) -> (&[u8], usize) {
         if self.clk.0 != m {
-            let c = &mut self.clk.1;
-            c.clear();
+            let mut c = Vec::with_capacity(2 * m);
             c.push(1 << 1);
             for e in 1..2 * m {
                 c.push((1 << 2) | (((e & 1 == 0) as u8) << 1));
             }
+            self.clk.1.pos = 0;
+            put_chain(&mut self.clk.1, &c, self.shape.pack, &mut self.table.0);
             self.clk.0 = m;
         }
-        &self.clk.1
+        (self.clk.1.bytes(), 2 * m)
     }
 
     /// The time table of `clocks`: a rise and a fall each, as varint deltas from 0.
@@ -245,10 +220,15 @@ impl Blocks {
         let mut zeros = 0u64;
         let mut memory = 0u64;
         let m = clocks.len();
-        self.clk_chain(m);
-        let (clk, chains, table) = (&self.clk.1, &self.chains, &mut self.table.0);
-        let all = std::iter::once(&clk[..]).chain(chains.iter().map(|c| &c.buf[..c.len]));
-        for data in all {
+        // `clk` (handle 1) first, at position 1.
+        let (clk, clk_len) = self.clk_chain(m);
+        out.put(clk);
+        put_svarint(&mut self.positions, (1 << 1) | 1);
+        at_prev += 1;
+        memory += clk_len as u64;
+        let (chains, table) = (&self.chains, &mut self.table.0);
+        for &(col, _) in &self.shape.cols {
+            let data = chains.chain(col);
             if data.is_empty() {
                 zeros += 1;
                 continue;
@@ -275,105 +255,10 @@ impl Blocks {
     }
 }
 
-/// The value of a handle as its chain stores it: the bit, or the bits at the top of the word
-/// (so the shift drops any bits above the width).
-#[inline(always)]
-fn stored(v: u64, width: u32) -> u64 {
-    if width == 1 {
-        v & 1
-    } else {
-        v << (64 - width)
-    }
-}
-
-/// Append a change at time-table entry `entry` to `c` (whose `buf` has room).
-#[inline(always)]
-fn put_change(c: &mut Chain, entry: u32, value: u64, width: u32) {
-    let delta = entry - c.last;
-    c.last = entry;
-    if width == 1 {
-        c.len = put_vli(&mut c.buf, c.len, (delta << 2) | ((value as u32) << 1));
-    } else {
-        c.len = put_vli(&mut c.buf, c.len, delta << 1);
-        c.buf.put(c.len, &value.to_be_bytes());
-        c.len += (width as usize).div_ceil(8);
-    }
-}
-
-/// Store the varint `v` at `pos` of `buf`; return the position after it.
-#[inline(always)]
-fn put_vli(buf: &mut [u8], pos: usize, v: u32) -> usize {
-    if v < 0x80 {
-        buf[pos] = v as u8;
-        pos + 1
-    } else {
-        put_vli_long(buf, pos, v)
-    }
-}
-
-#[inline(never)]
-fn put_vli_long(buf: &mut [u8], mut pos: usize, mut v: u32) -> usize {
-    while v >= 0x80 {
-        buf[pos] = v as u8 | 0x80;
-        v >>= 7;
-        pos += 1;
-    }
-    buf[pos] = v as u8;
-    pos + 1
-}
-
-/// The changes of a 1-bit handle over clocks `k0..k1` of the batch.
-#[inline(never)]
-fn scan_bit(c: &mut Chain, values: &[u64], n: usize, col: usize, k0: usize, k1: usize) {
-    let (mut pos, mut last, mut prev) = (c.len, c.last, c.prev);
-    let buf = &mut c.buf[..];
-    let column = values[k0 * n + col..].iter().step_by(n);
-    for (k, &v) in (k0..k1).zip(column) {
-        let bit = v & 1;
-        if bit != prev {
-            prev = bit;
-            let entry = 2 * k as u32;
-            pos = put_vli(buf, pos, ((entry - last) << 2) | ((bit as u32) << 1));
-            last = entry;
-        }
-    }
-    (c.len, c.last, c.prev) = (pos, last, prev);
-}
-
-/// The changes of a handle of `width` (2 to 64) bits over clocks `k0..k1` of the batch.
-#[inline(never)]
-fn scan_vector(
-    c: &mut Chain,
-    values: &[u64],
-    n: usize,
-    col: usize,
-    k0: usize,
-    k1: usize,
-    width: u32,
-) {
-    let (mut pos, mut last, mut prev) = (c.len, c.last, c.prev);
-    let shift = 64 - width;
-    let bytes = (width as usize).div_ceil(8);
-    let buf = &mut c.buf[..];
-    let column = values[k0 * n + col..].iter().step_by(n);
-    for (k, &v) in (k0..k1).zip(column) {
-        let top = v << shift;
-        if top != prev {
-            prev = top;
-            let entry = 2 * k as u32;
-            pos = put_vli(buf, pos, (entry - last) << 1);
-            buf.put(pos, &top.to_be_bytes());
-            pos += bytes;
-            last = entry;
-        }
-    }
-    (c.len, c.last, c.prev) = (pos, last, prev);
-}
-
 /// Append a chain: its unpacked length and the LZ4 block where that is shorter, else 0 and the
 /// chain as it is.
 fn put_chain(out: &mut Chunk, data: &[u8], pack: FstPack, table: &mut CompressTable) {
-    if pack == FstPack::Lz4 && data.len() >= MIN_PACK {
+    if pack == FstPack::Lz4 && data.len() >= MIN_PACK && packs(data, table) {
         let mut len = Vec::with_capacity(MAX_VLI);
         put_varint(&mut len, data.len() as u64);
         out.reserve(len.len() + get_maximum_output_size(data.len()));
@@ -388,6 +273,21 @@ fn put_chain(out: &mut Chunk, data: &[u8], pack: FstPack, table: &mut CompressTa
     }
     out.put(&[0]);
     out.put(data);
+}
+
+/// False when the start of `data` does not pack to 9/10 of its size or less under LZ4: the
+/// whole chain would not pay for its packing either (changing registers, whose low bytes
+/// differ at every change).
+fn packs(data: &[u8], table: &mut CompressTable) -> bool {
+    if data.len() < 2 * PROBE {
+        return true;
+    }
+    let mut out = [0u8; get_maximum_output_size(PROBE)];
+    let sample = &data[..PROBE];
+    match compress_into_with_table(sample, &mut out, table) {
+        Ok(n) => n * 10 <= sample.len() * 9,
+        Err(_) => true,
+    }
 }
 
 /// Append the time table (`entries` varint deltas in `times`), zlib-packed where that is
@@ -482,60 +382,15 @@ impl Records for Blocks {
         if clocks.is_empty() {
             return;
         }
-        self.scan(values, width, prev);
+        self.chains.scan(values, width, prev);
         self.time_table(clocks);
         self.write_block(clocks, prev, out);
         let last = clocks[clocks.len() - 1];
         let row = &values[values.len() - width..];
         let mut t = self.tally.lock().unwrap_or_else(|e| e.into_inner());
         t.blocks += 1;
-        if t.last.as_ref().map_or(true, |(c, _)| *c < last) {
+        if !matches!(&t.last, Some((c, _)) if *c >= last) {
             t.last = Some((last, row.to_vec()));
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn chain_of(width: u32, values: &[u64]) -> Vec<u8> {
-        let shape = Arc::new(Shape {
-            cols: vec![(0, width)],
-            ticks_per_clock: 2,
-            pack: FstPack::Raw,
-            block_clocks: 64,
-            head: Vec::new(),
-        });
-        let mut b = Blocks::new(shape, Arc::default());
-        b.scan(values, 1, None);
-        b.chains[0].buf[..b.chains[0].len].to_vec()
-    }
-
-    #[test]
-    fn bit_changes_are_delta_and_bit_in_one_varint() {
-        // Clocks 0, 1 (no change), 2, 3: entries 0, 4 and 6 (two a clock).
-        assert_eq!(chain_of(1, &[1, 1, 0, 1]), [0b10, 4 << 2, (2 << 2) | 0b10]);
-    }
-
-    #[test]
-    fn vector_changes_are_left_aligned_bytes() {
-        // 12 bits 0xabc: 1010_1011 1100_0000.
-        assert_eq!(chain_of(12, &[0xabc]), [0, 0xab, 0xc0]);
-        // Bits above the width are not part of the value: no change at clock 1.
-        assert_eq!(
-            chain_of(4, &[0x5, 0x15, 0x6]),
-            [0, 0x50, 4 << 1, 0x60],
-            "only the low 4 bits"
-        );
-        assert_eq!(chain_of(64, &[u64::MAX]), [0, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff]);
-    }
-
-    #[test]
-    fn long_deltas_take_more_varint_bytes() {
-        let mut v = vec![0u64; 100];
-        v[99] = 1;
-        // Entry 198: delta 198 << 1 = 396 = 0x18c.
-        assert_eq!(chain_of(2, &v), [0, 0x00, 0x8c, 0x03, 0x40]);
     }
 }

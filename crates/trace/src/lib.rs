@@ -41,6 +41,7 @@ mod diff;
 mod fields;
 mod fst;
 mod fst_block;
+mod fst_chain;
 mod fst_head;
 mod gtkw;
 mod jsonl;
