@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use shadelsi_spec::mask;
-use shadelsi_trace::{CsvSink, FstSink, Window};
+use shadelsi_trace::{CsvSink, FstOptions, FstSink, Window};
 use std::io::Cursor;
 
 fn fst(window: &Window) -> Vec<u8> {
@@ -180,4 +180,29 @@ fn empty_windows_still_make_a_valid_file() {
     let sink = FstSink::for_chip(Cursor::new(Vec::new()), &chip(), &Window::all()).unwrap();
     let bytes = sink.finish().unwrap().into_inner();
     read(&bytes);
+}
+
+#[test]
+fn fst_in_small_blocks_matches_the_csv_trace() {
+    let opts = FstOptions {
+        block_clocks: 3,
+        ..FstOptions::default()
+    };
+    // The whole run (signed registers with negative values among them), and a window of a
+    // reduced signal set; blocks of 3 clocks, so every block boundary falls somewhere new.
+    for w in [
+        Window::all(),
+        Window::all()
+            .with_clocks("5..40")
+            .unwrap()
+            .with_signals(["array", "bus.data"]),
+    ] {
+        let period = spec().clock.period_ns;
+        let mut sink =
+            FstSink::with_options(Cursor::new(Vec::new()), &signals(), &w, period, opts).unwrap();
+        run(&mut sink);
+        let bytes = sink.finish().unwrap().into_inner();
+        let (names, rows) = csv(&w);
+        check_against_csv(&bytes, &names, &rows);
+    }
 }
