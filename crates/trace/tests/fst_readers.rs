@@ -296,3 +296,51 @@ fn an_empty_dump_reads_back_in_both_readers() {
         assert_eq!(wave.hierarchy().iter_vars().count(), sigs.len() + 1);
     }
 }
+
+/// The values at `time` as fst-reader reads them when asked from that time on: it starts at
+/// the block holding `time`, from that block's frame.
+fn values_from(bytes: &[u8], time: u64) -> HashMap<String, u64> {
+    let mut r = fst_reader::FstReader::open(Cursor::new(bytes.to_vec())).unwrap();
+    let mut names = HashMap::new();
+    let mut scopes: Vec<String> = Vec::new();
+    r.read_hierarchy(|e| match e {
+        fst_reader::FstHierarchyEntry::Scope { name, .. } => scopes.push(name),
+        fst_reader::FstHierarchyEntry::UpScope => {
+            scopes.pop();
+        }
+        fst_reader::FstHierarchyEntry::Var { name, handle, .. } => {
+            let mut full = scopes[1..].to_vec();
+            full.push(name);
+            names.insert(handle.get_index(), full.join("."));
+        }
+        _ => {}
+    })
+    .unwrap();
+    let mut at = HashMap::new();
+    let filter = fst_reader::FstFilter::filter_time(time, time);
+    r.read_signals(&filter, |t, h, v| {
+        if let (true, fst_reader::FstSignalValue::String(bits)) = (t <= time, v) {
+            let bits = std::str::from_utf8(bits).unwrap();
+            at.insert(names[&h.get_index()].clone(), u64::from_str_radix(bits, 2).unwrap());
+        }
+    })
+    .unwrap();
+    at
+}
+
+#[test]
+fn a_read_from_a_later_block_starts_from_its_frame() {
+    let sigs = wide_signals();
+    let run = wide_run(&sigs, 2000);
+    let period = u64::from(PERIOD_NS);
+    let bytes = fst_of(&sigs, &Window::all(), blocks_of(64), &run);
+    // Inside blocks (at a rise, at a fall), at the first rise and the last fall of a block.
+    for (clock, half) in [(100, 1), (1000, 0), (1024, 0), (1087, 1), (1793, 1), (1999, 1)] {
+        let t = clock * period + half * period / 2;
+        let at = values_from(&bytes, t);
+        assert_eq!(at["clk"], 1 - half, "clk at {t}");
+        for (s, &v) in sigs.iter().zip(&run[clock as usize].1) {
+            assert_eq!(at[&s.name], v, "{} at {t}", s.name);
+        }
+    }
+}
