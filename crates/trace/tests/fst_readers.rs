@@ -321,7 +321,10 @@ fn values_from(bytes: &[u8], time: u64) -> HashMap<String, u64> {
     r.read_signals(&filter, |t, h, v| {
         if let (true, fst_reader::FstSignalValue::String(bits)) = (t <= time, v) {
             let bits = std::str::from_utf8(bits).unwrap();
-            at.insert(names[&h.get_index()].clone(), u64::from_str_radix(bits, 2).unwrap());
+            at.insert(
+                names[&h.get_index()].clone(),
+                u64::from_str_radix(bits, 2).unwrap(),
+            );
         }
     })
     .unwrap();
@@ -334,9 +337,21 @@ fn a_read_from_a_later_block_starts_from_its_frame() {
     let run = wide_run(&sigs, 2000);
     let period = u64::from(PERIOD_NS);
     let bytes = fst_of(&sigs, &Window::all(), blocks_of(64), &run);
-    // Inside blocks (at a rise, at a fall), at the first rise and the last fall of a block.
-    for (clock, half) in [(100, 1), (1000, 0), (1024, 0), (1087, 1), (1793, 1), (1999, 1)] {
-        let t = clock * period + half * period / 2;
+    // Inside blocks (at a rise, at a fall), at the first rise and the last fall of a block,
+    // and between a block's start (the fall before) and its first rise: only its frame holds
+    // the values there.
+    let times = [
+        (100, 1),
+        (1000, 0),
+        (1024, 0),
+        (1087, 1),
+        (1793, 1),
+        (1999, 1),
+    ]
+    .map(|(clock, half)| (clock * period + half * period / 2, clock, half))
+    .into_iter()
+    .chain([(1024 * period - 1, 1023, 1), (1088 * period - 10, 1087, 1)]);
+    for (t, clock, half) in times {
         let at = values_from(&bytes, t);
         assert_eq!(at["clk"], 1 - half, "clk at {t}");
         for (s, &v) in sigs.iter().zip(&run[clock as usize].1) {
