@@ -338,8 +338,8 @@ fn a_read_from_a_later_block_starts_from_its_frame() {
     let period = u64::from(PERIOD_NS);
     let bytes = fst_of(&sigs, &Window::all(), blocks_of(64), &run);
     // Inside blocks (at a rise, at a fall), at the first rise and the last fall of a block,
-    // and between a block's start (the fall before) and its first rise: only its frame holds
-    // the values there.
+    // between a block's start (the fall before) and its first rise, where only its frame holds
+    // the values, and the end of the dump (the last block: no change, a frame).
     let times = [
         (100, 1),
         (1000, 0),
@@ -350,7 +350,8 @@ fn a_read_from_a_later_block_starts_from_its_frame() {
     ]
     .map(|(clock, half)| (clock * period + half * period / 2, clock, half))
     .into_iter()
-    .chain([(1024 * period - 1, 1023, 1), (1088 * period - 10, 1087, 1)]);
+    .chain([(1024 * period - 1, 1023, 1), (1088 * period - 10, 1087, 1)])
+    .chain([(2000 * period, 1999, 1)]);
     for (t, clock, half) in times {
         let at = values_from(&bytes, t);
         assert_eq!(at["clk"], 1 - half, "clk at {t}");
@@ -358,4 +359,35 @@ fn a_read_from_a_later_block_starts_from_its_frame() {
             assert_eq!(at[&s.name], v, "{} at {t}", s.name);
         }
     }
+}
+
+/// The value change blocks of an FST file (walking its blocks), and the header's end time and
+/// block count.
+fn blocks_and_header(bytes: &[u8]) -> (u64, u64, u64) {
+    let u64_at = |at: usize| u64::from_be_bytes(bytes[at..at + 8].try_into().unwrap());
+    let (mut at, mut blocks) = (0, 0);
+    while at < bytes.len() {
+        blocks += u64::from(bytes[at] == 8);
+        at += 1 + u64_at(at + 1) as usize;
+    }
+    assert_eq!(at, bytes.len(), "the blocks fill the file");
+    (blocks, u64_at(17), u64_at(65))
+}
+
+#[test]
+fn the_header_counts_the_blocks_and_ends_at_the_end() {
+    let sigs = wide_signals();
+    let run = wide_run(&sigs, 1000);
+    for (clocks, blocks) in [
+        (64, 16 + 1),
+        (1000, 1 + 1),
+        (FstOptions::default().block_clocks, 2),
+    ] {
+        let bytes = fst_of(&sigs, &Window::all(), blocks_of(clocks), &run);
+        let (walked, end, counted) = blocks_and_header(&bytes);
+        assert_eq!((walked, counted), (blocks, blocks), "{clocks}-clock blocks");
+        assert_eq!(end, 1000 * u64::from(PERIOD_NS));
+    }
+    let bytes = fst_of(&sigs, &Window::all(), FstOptions::default(), &[]);
+    assert_eq!(blocks_and_header(&bytes), (1, 1, 1));
 }
