@@ -2,10 +2,11 @@
 # Installs the HDL tools the RTL co-simulation needs (Debian packages): verilator (lint and
 # co-simulation), iverilog (the second, independent simulator) and yosys (synthesis), and
 # gtkwave with xvfb-run (the test that loads a saved waveform view in GTKWave on a virtual X
-# display). Run as root on Debian/Ubuntu. Does nothing when all are already on PATH.
+# display; its fst2vcd is the second FST reader of the trace tests). Run as root on
+# Debian/Ubuntu. Does nothing when all are already on PATH.
 set -euo pipefail
 missing=()
-for tool in verilator iverilog yosys gtkwave xvfb-run; do
+for tool in verilator iverilog yosys gtkwave fst2vcd xvfb-run; do
   if ! command -v "$tool" >/dev/null 2>&1; then
     missing+=("$tool")
   fi
@@ -35,7 +36,7 @@ $SUDO apt-get update
 # to build its models; xvfb-run is in `xvfb` and needs `xauth`.
 $SUDO apt-get install -y --no-install-recommends verilator iverilog yosys g++ make \
   gtkwave xvfb xauth
-for tool in verilator iverilog yosys gtkwave xvfb-run; do
+for tool in verilator iverilog yosys gtkwave fst2vcd xvfb-run; do
   command -v "$tool" >/dev/null 2>&1 || { echo "error: $tool still missing" >&2; exit 2; }
 done
 verilator --version

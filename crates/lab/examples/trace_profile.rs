@@ -1,11 +1,11 @@
 //! A short traced run of the bench's stress stream, for a profiler (`valgrind --tool=callgrind`):
 //! `trace_profile FORMAT TRIANGLES CLOCKS OUT [SIGNALS]` with FORMAT `none`, `stepped` (a probe that only reads the snapshot), `csv`, `jsonl`, `vcd` or
-//! `fst`, and SIGNALS as `--signals` takes them (default: all). Instruction counts per traced clock are the run's count less a `none` run's, over the
+//! `fst` (`fst-raw`: chains not packed; `fst:N`, `fst-raw:N`: blocks of N clocks), and SIGNALS as `--signals` takes them (default: all). Instruction counts per traced clock are the run's count less a `none` run's, over the
 //! clocks.
 
 use shadelsi_hw::{Chip, NoProbe};
 use shadelsi_setup::{setup, Method, SetupOptions};
-use shadelsi_trace::{Format, FstSink, Sink, Window};
+use shadelsi_trace::{Format, FstOptions, FstPack, FstSink, Sink, Window};
 
 /// A probe that only folds the snapshot in: the cost of stepping and capturing.
 struct Sum(u64);
@@ -47,8 +47,19 @@ fn main() {
             println!("sum {}", p.0);
             r
         }
-        "fst" => {
-            let mut sink = FstSink::for_chip(f, &chip, &w).expect("sink");
+        fst if fst.starts_with("fst") => {
+            // `fst`, `fst-raw` (chains not packed), and `:CLOCKS` for the block length.
+            let (pack, block) = fst.split_once(":").unwrap_or((fst, ""));
+            let mut opts = FstOptions::default();
+            if pack == "fst-raw" {
+                opts.pack = FstPack::Raw;
+            }
+            if let Ok(n) = block.parse() {
+                opts.block_clocks = n;
+            }
+            let period = chip.spec().clock.period_ns;
+            let mut sink =
+                FstSink::with_options(f, chip.signals(), &w, period, opts).expect("sink");
             let r = shadelsi_hw::run(&mut chip, &s.words, &mut sink, Some(clocks));
             sink.finish().expect("finish");
             r

@@ -15,8 +15,9 @@
 //! - [`VcdSink`]: an IEEE 1364-2005 (section 18) value change dump with the dotted signal names
 //!   as nested scopes under `chip`, a `clk` signal, and a time scale derived from the spec's clock
 //!   period.
-//! - [`FstSink`]: the same waveform as GTKWave's compressed FST format (through the
-//!   `fst-writer` crate), written on a thread of its own to a seekable writer.
+//! - [`FstSink`]: the same waveform as GTKWave's compressed FST format, to a seekable writer,
+//!   encoded here from the integers (no FST crate: see `fst.rs`): each batch is a value change
+//!   block, LZ4-packed ([`FstPack`]), encoded on the worker thread like the text formats.
 //! - [`gtkw_save_file`]: a GTKWave save file for such a waveform (a group per block of the
 //!   chip, a radix per signal, a clock range in view); [`FirstSpan`] finds the first span's
 //!   clocks for it during the run.
