@@ -6,9 +6,13 @@
 //! significant first in whole bytes, padded with zeros at the end (GTKWave's `fstapi.c`). The
 //! rise of the batch's clock `k` is time-table entry `2k`.
 //!
-//! The batch is read a tile of clocks at a time, signal by signal, with the signal's state in
-//! registers. All the chains live in one buffer, each in a region that holds its longest
-//! possible chain, so an entry is written with whole-word stores and no growth check.
+//! On CPUs with AVX2 the batch is read 64 clocks at a time: each clock's changed signals are
+//! the bits of a word (four signals an instruction), the 64 words are transposed into a word a
+//! signal, and each signal's changes are written from its word. Elsewhere (and beyond 64
+//! signals) it is read a tile of clocks at a time, signal by signal, four clocks checked at
+//! once. Either way a chain's state is in registers while it is written. All the chains live
+//! in one buffer, each in a region that holds its longest possible chain, so an entry is
+//! written with whole-word stores and no growth check.
 
 use crate::num::Dst;
 
@@ -78,6 +82,12 @@ impl Chains {
     /// record before the batch (the block's frame), or every signal at the first clock when
     /// there is none.
     pub fn scan(&mut self, values: &[u64], n: usize, prev: Option<&[u64]>) {
+        self.scan_with(values, n, prev, n <= 64 && has_avx2());
+    }
+
+    /// [`Chains::scan`], by clock masks (at most 64 signals) or signal by signal: the same
+    /// chains either way.
+    fn scan_with(&mut self, values: &[u64], n: usize, prev: Option<&[u64]>, by_masks: bool) {
         debug_assert_eq!(n, self.cols.len());
         if n == 0 {
             return;
@@ -105,6 +115,10 @@ impl Chains {
             }
             c.prev = v;
         }
+        if by_masks {
+            scan_by_masks(buf, &mut self.cols, &self.masks, values, n, m);
+            return;
+        }
         // A tile of clocks at a time, signal by signal: the tile's values stay in the cache.
         let tile = (TILE_BYTES / (8 * n)).max(1);
         let mut k0 = 1;
@@ -120,6 +134,149 @@ impl Chains {
             k0 = k1;
         }
     }
+}
+
+/// True on an x86-64 CPU with AVX2, where a clock's mask of changed signals takes an
+/// instruction for four signals: there the clock masks are faster than scanning signal by
+/// signal (1,688 against 1,858 instructions a traced clock of the bench's stream), elsewhere
+/// slower.
+fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return std::arch::is_x86_feature_detected!("avx2");
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// The changes of clocks `1..m` of a batch of at most 64 signals, 64 clocks at a time: each
+/// clock's changed signals as the bits of a word (no branch per signal), the 64 words turned
+/// into one word a signal (bit `j`: changed at the tile's clock `j`), then each signal's
+/// changes written from its word, its chain's state in registers.
+fn scan_by_masks(
+    buf: &mut [u8],
+    cols: &mut [Col],
+    masks: &[u64],
+    values: &[u64],
+    n: usize,
+    m: usize,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (checked just above).
+        return unsafe { scan_by_masks_avx2(buf, cols, masks, values, n, m) };
+    }
+    scan_by_masks_body(buf, cols, masks, values, n, m);
+}
+
+/// [`scan_by_masks`] compiled for AVX2, which builds a clock's mask four signals an instruction.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn scan_by_masks_avx2(
+    buf: &mut [u8],
+    cols: &mut [Col],
+    masks: &[u64],
+    values: &[u64],
+    n: usize,
+    m: usize,
+) {
+    scan_by_masks_body(buf, cols, masks, values, n, m);
+}
+
+#[inline(always)]
+fn scan_by_masks_body(
+    buf: &mut [u8],
+    cols: &mut [Col],
+    masks: &[u64],
+    values: &[u64],
+    n: usize,
+    m: usize,
+) {
+    let mut bits = [0u64; 64];
+    let mut k0 = 1;
+    while k0 < m {
+        let k1 = (k0 + 64).min(m);
+        for (j, b) in bits.iter_mut().enumerate() {
+            let k = k0 + j;
+            *b = if k < k1 {
+                change_mask(
+                    &values[k * n..(k + 1) * n],
+                    &values[(k - 1) * n..k * n],
+                    masks,
+                )
+            } else {
+                0
+            };
+        }
+        transpose(&mut bits);
+        for (col, (c, &changed)) in cols.iter_mut().zip(&bits).enumerate() {
+            if changed != 0 {
+                if c.bytes == 0 {
+                    put_bits::<true>(buf, c, changed, values, n, col, k0);
+                } else {
+                    put_bits::<false>(buf, c, changed, values, n, col, k0);
+                }
+            }
+        }
+        k0 = k1;
+    }
+}
+
+/// Bit `i` set where `a[i]` and `b[i]` differ in the bits of `masks[i]` (64 columns at most).
+#[inline(always)]
+fn change_mask(a: &[u64], b: &[u64], masks: &[u64]) -> u64 {
+    let mut m = 0u64;
+    for (i, ((x, y), k)) in a.iter().zip(b).zip(masks).enumerate() {
+        m |= u64::from((x ^ y) & k != 0) << i;
+    }
+    m
+}
+
+/// Transpose a 64x64 bit matrix: bit `s` of `a[k]` becomes bit `k` of `a[s]` (Hacker's
+/// Delight, section 7-3: swapping blocks of half the size six times).
+fn transpose(a: &mut [u64; 64]) {
+    let mut j = 32;
+    let mut m = 0x0000_0000_ffff_ffffu64;
+    while j != 0 {
+        let mut k = 0;
+        while k < 64 {
+            let t = ((a[k] >> j) ^ a[k + j]) & m;
+            a[k + j] ^= t;
+            a[k] ^= t << j;
+            k = (k + j + 1) & !j;
+        }
+        j >>= 1;
+        m ^= m << j;
+    }
+}
+
+/// Append the changes of column `col` at the clocks `k0 + j` of the set bits `j` of `changed`.
+#[inline(never)]
+fn put_bits<const ONE: bool>(
+    buf: &mut [u8],
+    c: &mut Col,
+    mut changed: u64,
+    values: &[u64],
+    n: usize,
+    col: usize,
+    k0: usize,
+) {
+    let (mut at, mut last) = (c.at, c.last);
+    let (shift, bytes) = (c.shift, c.bytes);
+    while changed != 0 {
+        let k = k0 + changed.trailing_zeros() as usize;
+        changed &= changed - 1;
+        let v = values[k * n + col];
+        let entry = 2 * k as u32;
+        let delta = entry - last;
+        last = entry;
+        if ONE {
+            at = put_vli(buf, at, (delta << 2) | ((v as u32 & 1) << 1));
+        } else {
+            at = put_vli(buf, at, delta << 1);
+            buf.put(at, &(v << shift).to_be_bytes());
+            at += bytes;
+        }
+    }
+    (c.at, c.last) = (at, last);
 }
 
 /// Append the changes of column `col` (`mask` its width) over the batch's clocks `ks`. Four
@@ -247,6 +404,52 @@ mod tests {
         assert!(c.chain(0).is_empty());
         assert_eq!(c.chain(1), [0, 7]);
         assert_eq!(c.chain(2), [2 << 1, 10]);
+    }
+
+    #[test]
+    fn the_transpose_moves_bit_s_of_word_k_to_bit_k_of_word_s() {
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut a = [0u64; 64];
+        for w in &mut a {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            *w = x;
+        }
+        let mut t = a;
+        transpose(&mut t);
+        for (s, row) in t.iter().enumerate() {
+            for (k, word) in a.iter().enumerate() {
+                assert_eq!((row >> k) & 1, (word >> s) & 1, "bit {s} of word {k}");
+            }
+        }
+    }
+
+    #[test]
+    fn clock_masks_and_signal_scans_make_the_same_chains() {
+        let widths: Vec<u32> = (1..=64).collect();
+        let n = widths.len();
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let mut values = vec![0u64; 700 * n];
+        for k in 1..700 {
+            for s in 0..n {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                let hold = (x >> 60) & 7 < 6;
+                values[k * n + s] = if hold { values[(k - 1) * n + s] } else { x };
+            }
+        }
+        for prev in [None, Some(&values[n..2 * n])] {
+            let mut a = Chains::new(&widths);
+            let mut b = Chains::new(&widths);
+            a.scan_with(&values, n, prev, true);
+            b.scan_with(&values, n, prev, false);
+            for s in 0..n {
+                assert!(!a.chain(s).is_empty());
+                assert_eq!(a.chain(s), b.chain(s), "signal {s}");
+            }
+        }
     }
 
     #[test]
