@@ -112,12 +112,37 @@ pub(crate) struct Tally {
     pub last: Option<(u64, Vec<u64>)>,
 }
 
-/// An LZ4 hash table of its own for each formatter (a clone starts with an empty one).
-struct Lz4Table(CompressTable);
+/// LZ4 hash tables of each formatter's own (a clone starts with new ones): one for inputs
+/// below 64 KiB (16-bit positions), one for longer ones. The table is chosen by the input's
+/// length alone, so a chain packs to the same bytes whichever thread packs it (a table
+/// `lz4_flex` upgrades in place would make the bytes depend on what it packed before).
+struct Lz4Table {
+    small: CompressTable,
+    large: CompressTable,
+}
+
+impl Lz4Table {
+    fn new() -> Lz4Table {
+        Lz4Table {
+            small: CompressTable::small(),
+            large: CompressTable::large(),
+        }
+    }
+
+    /// Pack `data` into `out`; the packed length.
+    fn pack(&mut self, data: &[u8], out: &mut [u8]) -> Option<usize> {
+        let table = if data.len() >= usize::from(u16::MAX) {
+            &mut self.large
+        } else {
+            &mut self.small
+        };
+        compress_into_with_table(data, out, table).ok()
+    }
+}
 
 impl Clone for Lz4Table {
     fn clone(&self) -> Lz4Table {
-        Lz4Table(CompressTable::default())
+        Lz4Table::new()
     }
 }
 
@@ -158,7 +183,7 @@ impl Blocks {
             clk: ClkCache::default(),
             times: Vec::new(),
             positions: Vec::new(),
-            table: Lz4Table(CompressTable::default()),
+            table: Lz4Table::new(),
         }
     }
 
@@ -173,7 +198,7 @@ impl Blocks {
                 c.push((1 << 2) | (((e & 1 == 0) as u8) << 1));
             }
             self.clk.1.pos = 0;
-            put_chain(&mut self.clk.1, &c, self.shape.pack, &mut self.table.0);
+            put_chain(&mut self.clk.1, &c, self.shape.pack, &mut self.table);
             self.clk.0 = m;
         }
         (self.clk.1.bytes(), 2 * m)
@@ -226,7 +251,7 @@ impl Blocks {
         put_svarint(&mut self.positions, (1 << 1) | 1);
         at_prev += 1;
         memory += clk_len as u64;
-        let (chains, table) = (&self.chains, &mut self.table.0);
+        let (chains, table) = (&self.chains, &mut self.table);
         for &(col, _) in &self.shape.cols {
             let data = chains.chain(col);
             if data.is_empty() {
@@ -257,13 +282,13 @@ impl Blocks {
 
 /// Append a chain: its unpacked length and the LZ4 block where that is shorter, else 0 and the
 /// chain as it is.
-fn put_chain(out: &mut Chunk, data: &[u8], pack: FstPack, table: &mut CompressTable) {
+fn put_chain(out: &mut Chunk, data: &[u8], pack: FstPack, table: &mut Lz4Table) {
     if pack == FstPack::Lz4 && data.len() >= MIN_PACK && packs(data, table) {
         let mut len = Vec::with_capacity(MAX_VLI);
         put_varint(&mut len, data.len() as u64);
         out.reserve(len.len() + get_maximum_output_size(data.len()));
         let at = out.pos + len.len();
-        if let Ok(packed) = compress_into_with_table(data, &mut out.buf[at..], table) {
+        if let Some(packed) = table.pack(data, &mut out.buf[at..]) {
             if packed < data.len() {
                 out.put(&len);
                 out.pos += packed;
@@ -278,15 +303,15 @@ fn put_chain(out: &mut Chunk, data: &[u8], pack: FstPack, table: &mut CompressTa
 /// False when the start of `data` does not pack to 9/10 of its size or less under LZ4: the
 /// whole chain would not pay for its packing either (changing registers, whose low bytes
 /// differ at every change).
-fn packs(data: &[u8], table: &mut CompressTable) -> bool {
+fn packs(data: &[u8], table: &mut Lz4Table) -> bool {
     if data.len() < 2 * PROBE {
         return true;
     }
     let mut out = [0u8; get_maximum_output_size(PROBE)];
     let sample = &data[..PROBE];
-    match compress_into_with_table(sample, &mut out, table) {
-        Ok(n) => n * 10 <= sample.len() * 9,
-        Err(_) => true,
+    match table.pack(sample, &mut out) {
+        Some(n) => n * 10 <= sample.len() * 9,
+        None => true,
     }
 }
 
@@ -392,5 +417,52 @@ impl Records for Blocks {
         if !matches!(&t.last, Some((c, _)) if *c >= last) {
             t.last = Some((last, row.to_vec()));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A formatter of two signals (64 and 8 bits) in blocks of `clocks`.
+    fn blocks() -> Blocks {
+        let shape = Arc::new(Shape {
+            cols: vec![(0, 64), (1, 8)],
+            ticks_per_clock: 2,
+            pack: FstPack::Lz4,
+            block_clocks: 1 << 20,
+            head: Vec::new(),
+        });
+        Blocks::new(shape, Arc::default())
+    }
+
+    fn batch(clocks: std::ops::Range<u64>) -> (Vec<u64>, Vec<u64>) {
+        let c: Vec<u64> = clocks.collect();
+        // The wide signal counts (a chain that packs), the narrow one steps now and then.
+        let v = c.iter().flat_map(|&k| [k * 3, (k / 7) & 0xff]).collect();
+        (c, v)
+    }
+
+    fn block(b: &mut Blocks, clocks: &[u64], values: &[u64], prev: Option<&[u64]>) -> Vec<u8> {
+        let mut out = Chunk::default();
+        b.format(clocks, values, 2, prev, &mut out);
+        out.bytes().to_vec()
+    }
+
+    #[test]
+    fn a_block_is_the_same_whichever_formatter_wrote_it() {
+        // A first block with a chain of more than 64 KiB, then a short one: the second block's
+        // bytes must not depend on what the formatter packed before.
+        let (c1, v1) = batch(0..20_000);
+        let (c2, v2) = batch(20_000..20_500);
+        let prev = &v1[v1.len() - 2..];
+        let mut a = blocks();
+        block(&mut a, &c1, &v1, None);
+        let after = block(&mut a, &c2, &v2, Some(prev));
+        let fresh = block(&mut blocks(), &c2, &v2, Some(prev));
+        assert_eq!(after, fresh);
+        // And the clone of a formatter that packed before writes the same.
+        let cloned = block(&mut a.clone(), &c2, &v2, Some(prev));
+        assert_eq!(cloned, fresh);
     }
 }
