@@ -9,9 +9,10 @@
 //! block count are written by [`FstSink::finish`], which seeks back to the header.
 //!
 //! The encoder is our own rather than the `fst-writer` crate's: that crate takes each value
-//! as a string of ASCII digits and packs it digit by digit, about 15,800 instructions a traced
-//! clock of the bench's stress stream (0.2 of the time in its LZ4), and libfst's own 64-bit
-//! entry point makes digits first too. Taking the integers, this costs a tenth of that.
+//! as a string of ASCII digits and packs it digit by digit (15,785 instructions a traced clock
+//! of the bench's stress stream, callgrind), and libfst's own 64-bit entry point makes digits
+//! first too. Taking the integers, a traced clock costs 1,732 (docs/results.md, "The FST
+//! encoder"), for a file 1 to 2 % larger.
 
 use crate::fst_block::{Blocks, FstPack, Shape, Tally};
 use crate::fst_head::{header, patch_header, HeadInfo, Hierarchy};
