@@ -104,7 +104,7 @@ fn windowed_fst_starts_at_the_window() {
     let (names, rows) = csv(&w);
     assert_eq!(rows.len(), 15);
     let times = check_against_csv(&bytes, &names, &rows);
-    // fst-writer starts every file at time 0: before the window every value is unknown.
+    // Every file starts at time 0 (as fst-writer's did): before the window every value is unknown.
     assert_eq!(times[..2], [0, 500]);
     assert_eq!(times.last(), Some(&2000));
     let mut wave = read(&bytes);
