@@ -94,19 +94,29 @@ const TR_GRP_END: u32 = 0x100_0000;
 
 #[test]
 fn the_saved_view_loads_in_gtkwave_with_the_blocks_as_groups() {
-    check_view("t.fst");
+    check_view("triangle", "t.fst");
 }
 
 #[test]
 fn the_saved_view_loads_in_gtkwave_with_a_vcd_too() {
-    check_view("t.vcd");
+    check_view("triangle", "t.vcd");
 }
 
-fn check_view(dump: &str) {
+/// A whole corpus frame: an FST of many value change blocks.
+#[test]
+fn the_saved_view_loads_in_gtkwave_with_a_corpus_frame_fst() {
+    let scene = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tests/corpus/spot-640x480.json"
+    );
+    check_view(scene, "t.fst");
+}
+
+fn check_view(scene: &str, dump: &str) {
     let d = tempfile::tempdir().unwrap();
     let out = shadelsi(
         d.path(),
-        &["vcd", "--scene", "triangle", "--out", dump, "--gtkw"],
+        &["vcd", "--scene", scene, "--out", dump, "--gtkw"],
     );
     assert!(out.contains("wrote t.gtkw"), "{out}");
     // The view's clocks, as the command reports them.
