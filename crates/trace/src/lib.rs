@@ -15,8 +15,9 @@
 //! - [`VcdSink`]: an IEEE 1364-2005 (section 18) value change dump with the dotted signal names
 //!   as nested scopes under `chip`, a `clk` signal, and a time scale derived from the spec's clock
 //!   period.
-//! - [`FstSink`]: the same waveform as GTKWave's compressed FST format (through the
-//!   `fst-writer` crate), written on a thread of its own to a seekable writer.
+//! - [`FstSink`]: the same waveform as GTKWave's compressed FST format, to a seekable writer,
+//!   encoded here from the integers (no FST crate: see `fst.rs`): each batch is a value change
+//!   block, LZ4-packed ([`FstPack`]), encoded on the worker thread like the text formats.
 //! - [`gtkw_save_file`]: a GTKWave save file for such a waveform (a group per block of the
 //!   chip, a radix per signal, a clock range in view); [`FirstSpan`] finds the first span's
 //!   clocks for it during the run.
@@ -40,6 +41,9 @@ mod csv;
 mod diff;
 mod fields;
 mod fst;
+mod fst_block;
+mod fst_chain;
+mod fst_head;
 mod gtkw;
 mod jsonl;
 mod num;
@@ -49,7 +53,8 @@ mod window;
 
 pub use csv::CsvSink;
 pub use diff::{diff_trace_files, diff_traces, DiffReport, Divergence, LengthMismatch, Side};
-pub use fst::FstSink;
+pub use fst::{FstOptions, FstSink, FST_BLOCK_CLOCKS};
+pub use fst_block::FstPack;
 pub use gtkw::{
     gtkw_first_span_view, gtkw_group, gtkw_group_count, gtkw_save_file, gtkw_trace_name, FirstSpan,
     GtkwView, GTKW_GROUPS,

@@ -5,7 +5,7 @@ mod common;
 
 use common::*;
 use shadelsi_spec::mask;
-use shadelsi_trace::{CsvSink, FstSink, Window};
+use shadelsi_trace::{CsvSink, FstOptions, FstSink, Window};
 use std::io::Cursor;
 
 fn fst(window: &Window) -> Vec<u8> {
@@ -104,7 +104,7 @@ fn windowed_fst_starts_at_the_window() {
     let (names, rows) = csv(&w);
     assert_eq!(rows.len(), 15);
     let times = check_against_csv(&bytes, &names, &rows);
-    // fst-writer starts every file at time 0: before the window every value is unknown.
+    // Every file starts at time 0 (as fst-writer's did): before the window every value is unknown.
     assert_eq!(times[..2], [0, 500]);
     assert_eq!(times.last(), Some(&2000));
     let mut wave = read(&bytes);
@@ -180,4 +180,29 @@ fn empty_windows_still_make_a_valid_file() {
     let sink = FstSink::for_chip(Cursor::new(Vec::new()), &chip(), &Window::all()).unwrap();
     let bytes = sink.finish().unwrap().into_inner();
     read(&bytes);
+}
+
+#[test]
+fn fst_in_small_blocks_matches_the_csv_trace() {
+    let opts = FstOptions {
+        block_clocks: 3,
+        ..FstOptions::default()
+    };
+    // The whole run (signed registers with negative values among them), and a window of a
+    // reduced signal set; blocks of 3 clocks, so every block boundary falls somewhere new.
+    for w in [
+        Window::all(),
+        Window::all()
+            .with_clocks("5..40")
+            .unwrap()
+            .with_signals(["array", "bus.data"]),
+    ] {
+        let period = spec().clock.period_ns;
+        let mut sink =
+            FstSink::with_options(Cursor::new(Vec::new()), &signals(), &w, period, opts).unwrap();
+        run(&mut sink);
+        let bytes = sink.finish().unwrap().into_inner();
+        let (names, rows) = csv(&w);
+        check_against_csv(&bytes, &names, &rows);
+    }
 }
