@@ -1,7 +1,8 @@
 //! A short traced run of the bench's stress stream, for a profiler (`valgrind --tool=callgrind`):
 //! `trace_profile FORMAT TRIANGLES CLOCKS OUT [SIGNALS]` with FORMAT `none`, `stepped` (a probe that only reads the snapshot), `csv`, `jsonl`, `vcd` or
 //! `fst`, and SIGNALS as `--signals` takes them (default: all). Instruction counts per traced clock are the run's count less a `none` run's, over the
-//! clocks.
+//! clocks. The text formats' worker thread writes the file, as in the bench; with
+//! `TRACE_WRITE_HERE` set in the environment the calling thread writes it.
 
 use shadelsi_hw::{Chip, NoProbe};
 use shadelsi_setup::{setup, Method, SetupOptions};
@@ -55,7 +56,12 @@ fn main() {
         }
         other => {
             let fmt: Format = other.parse().expect("format");
-            let mut sink = Sink::for_chip(fmt, f, &chip, &w).expect("sink");
+            let sink = Sink::for_chip(fmt, f, &chip, &w).expect("sink");
+            // As the bench does, unless TRACE_WRITE_HERE is set: the worker owns the writer.
+            let mut sink = match std::env::var_os("TRACE_WRITE_HERE") {
+                Some(_) => sink,
+                None => sink.with_writer_thread(),
+            };
             let r = shadelsi_hw::run(&mut chip, &s.words, &mut sink, Some(clocks));
             sink.finish().expect("finish");
             r

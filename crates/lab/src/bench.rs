@@ -354,7 +354,8 @@ fn traced_figures(
         let chip = Chip::new(spec, stress.width, stress.height);
         let r = match format {
             Some(format) => {
-                let mut sink = Sink::for_chip(format, f, &chip, signals)?;
+                // The sink's worker owns the file: formats and writes while the model runs.
+                let mut sink = Sink::for_chip(format, f, &chip, signals)?.with_writer_thread();
                 drop(chip);
                 let r = run_new_chip(spec, stress, s, &mut sink, Some(window));
                 sink.finish().map_err(io_err(&what))?;

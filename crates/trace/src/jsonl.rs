@@ -125,6 +125,15 @@ impl<W: Write> JsonlSink<W> {
     }
 }
 
+impl<W: Write + Send + 'static> JsonlSink<W> {
+    /// Hand the writer to the sink's worker thread, which then writes the text as well as
+    /// formatting it (see [`crate::Sink::with_writer_thread`]). Call it before the first clock.
+    pub fn with_writer_thread(mut self) -> JsonlSink<W> {
+        self.pipe.writer_thread();
+        self
+    }
+}
+
 impl<W: Write> Probe for JsonlSink<W> {
     #[inline(always)]
     fn wanted(&self) -> u64 {

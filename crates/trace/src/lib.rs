@@ -5,8 +5,9 @@
 //! [`shadelsi_hw::Chip::step_probed`]) and it writes one record per clock to any
 //! [`std::io::Write`], with no per-clock allocation, so memory stays flat however long the run.
 //! The snapshots are batched; a full batch is formatted on a worker thread the sink starts
-//! (while the model runs on) and its text is written to the writer, in order, on the calling
-//! thread, in large writes. A [`Window`] limits a trace to a clock range and to a set of
+//! (while the model runs on) and its text is written to the writer, in order, in large writes:
+//! on the calling thread, or on the worker once the sink has the writer there
+//! ([`Sink::with_writer_thread`], for a `Send` writer), which frees the model's thread. A [`Window`] limits a trace to a clock range and to a set of
 //! signals; a sink tells the model which signals it reads ([`shadelsi_hw::Probe::wanted`]),
 //! and the model captures only their blocks.
 //!
@@ -288,6 +289,20 @@ impl<W: io::Write> Sink<W> {
             Sink::Csv(s) => s.finish(),
             Sink::Jsonl(s) => s.finish(),
             Sink::Vcd(s) => s.finish(),
+        }
+    }
+}
+
+impl<W: io::Write + Send + 'static> Sink<W> {
+    /// Hand the writer to the sink's worker thread, which then writes the text as well as
+    /// formatting it, so the model's thread neither formats (but for a batch now and then,
+    /// while the worker is behind) nor waits on the writes. Call it before the first clock;
+    /// if no thread can be started the sink writes on the calling thread, as without it.
+    pub fn with_writer_thread(self) -> Sink<W> {
+        match self {
+            Sink::Csv(s) => Sink::Csv(s.with_writer_thread()),
+            Sink::Jsonl(s) => Sink::Jsonl(s.with_writer_thread()),
+            Sink::Vcd(s) => Sink::Vcd(s.with_writer_thread()),
         }
     }
 }

@@ -1,8 +1,10 @@
 //! The pipeline the sinks share. Each clock's selected values are copied into a batch; a full
 //! batch is formatted into text on a worker thread while the model runs on (or, while the
-//! worker is behind, on the calling thread), and the calling thread writes the texts to the
-//! writer in order, so the writer need not be `Send`. The first write error is kept for
-//! `finish` (a probe cannot return errors).
+//! worker is behind, on the calling thread). The texts are written to the writer in order:
+//! by the calling thread, so the writer need not be `Send`; or, once the sink has handed the
+//! writer to the worker ([`Pipe::writer_thread`]), by the worker, so that the calling thread
+//! only steps the model and copies values (and formats a batch while the worker is behind).
+//! The first write error is kept for `finish` (a probe cannot return errors).
 //!
 //! Memory stays bounded: at most [`IN_FLIGHT`] batches (about [`BATCH_BYTES`] of values each,
 //! and their text) are on their way, and the calling thread waits for the worker beyond that.
@@ -14,7 +16,7 @@ use crate::ClockRange;
 use std::collections::VecDeque;
 use std::io::{self, Write};
 use std::mem;
-use std::sync::mpsc::{self, Receiver, SyncSender};
+use std::sync::mpsc::{self, Receiver, Sender, SyncSender};
 use std::thread::{self, JoinHandle};
 
 /// Bytes of values in a full batch.
@@ -144,10 +146,13 @@ struct Job {
     /// The values of the record before the batch (empty before the first record).
     prev: Vec<u64>,
     first: bool,
+    /// True once `out` holds the batch's text.
+    formatted: bool,
     out: Chunk,
 }
 
 impl Job {
+    /// Append the batch's text to `out` (which may hold the text before the first record).
     fn format<F: Records>(&mut self, fmt: &mut F, width: usize) {
         let prev = if self.first {
             None
@@ -155,6 +160,7 @@ impl Job {
             Some(&self.prev[..])
         };
         fmt.format(&self.clocks, &self.values, width, prev, &mut self.out);
+        self.formatted = true;
     }
 }
 
@@ -166,35 +172,74 @@ enum Slot {
     Here(Job),
 }
 
-/// The formatting thread: batches go over on `jobs`, and come back with their text on `done`.
-struct Worker {
+/// The worker thread: batches go over on `jobs`, and come back on `done` (with their text, or
+/// written already when the worker owns the writer).
+struct Worker<W> {
     jobs: SyncSender<Job>,
     done: Receiver<Job>,
-    handle: JoinHandle<()>,
+    handle: Handle<W>,
 }
 
-/// Batches the worker holds at most (one being formatted, the others waiting): enough that it
+enum Handle<W> {
+    /// A worker that only formats.
+    Formats(JoinHandle<()>),
+    /// A worker that owns the writer: it hands it back, with its first write error, when
+    /// `jobs` closes (`None` if it never got the writer).
+    Writes(JoinHandle<Option<(W, Option<io::Error>)>>),
+}
+
+/// The worker's loop: format the jobs that come unformatted, write each job's text to `w` (if
+/// it owns the writer) in the order the jobs come, and hand every job back. A write error stops
+/// it (the sink then writes nothing more).
+fn serve<F: Records, V: Write>(
+    jobs: Receiver<Job>,
+    done: Sender<Job>,
+    mut fmt: F,
+    width: usize,
+    mut w: Option<V>,
+) -> Option<(V, Option<io::Error>)> {
+    while let Ok(mut job) = jobs.recv() {
+        if !job.formatted {
+            job.format(&mut fmt, width);
+        }
+        if let Some(v) = w.as_mut() {
+            if let Err(e) = v.write_all(job.out.bytes()) {
+                return w.map(|w| (w, Some(e)));
+            }
+        }
+        if done.send(job).is_err() {
+            break;
+        }
+    }
+    w.map(|w| (w, None))
+}
+
+/// Batches the worker holds at most (one being worked on, the others waiting): enough that it
 /// does not run dry while this thread formats a batch itself.
 const WORKER_JOBS: usize = 3;
 /// Batches handed on whose text is not written yet, at most.
 const IN_FLIGHT: usize = 5;
 
 /// Batches snapshots, has them formatted by `F` (on a worker thread once a batch fills, or
-/// here while the worker is behind), and writes the text to `W` in order.
+/// here while the worker is behind), and writes the text to `W` in order: here, or on the
+/// worker once it owns the writer ([`Pipe::writer_thread`]).
 pub(crate) struct Pipe<W: Write, F: Records> {
-    /// `None` once `finish` has taken it.
+    /// `None` while the worker owns it, and once `finish` has taken it.
     w: Option<W>,
+    /// True once `finish` has run.
+    closed: bool,
     error: Option<io::Error>,
     /// The formatter of this thread.
     fmt: F,
-    worker: Option<Worker>,
+    worker: Option<Worker<W>>,
     /// False once a worker could not be started: every batch is then formatted here.
     spawn: bool,
-    /// True once the text before the first record is written.
+    /// True once the text before the first record is formatted.
     started: bool,
     /// The batch being filled.
     batch: Job,
-    /// Batches handed on, oldest first, and how many of them the worker has.
+    /// Batches handed on, oldest first (when the worker only formats), and how many of them
+    /// the worker has.
     slots: VecDeque<Slot>,
     at_worker: usize,
     /// Jobs done with, for reuse.
@@ -221,6 +266,7 @@ impl<W: Write, F: Records> Pipe<W, F> {
         let cap = (BATCH_BYTES / (8 * (sel.len() + 1))).clamp(64, 1 << 16);
         Pipe {
             w: Some(w),
+            closed: false,
             error: None,
             fmt,
             worker: None,
@@ -293,15 +339,12 @@ impl<W: Write, F: Records> Pipe<W, F> {
         }
     }
 
-    /// Write the text before the first record, once.
-    fn start(&mut self) {
-        if self.started {
-            return;
+    /// Append the text before the first record to `out`, once.
+    fn start(&mut self, out: &mut Chunk) {
+        if !self.started {
+            self.started = true;
+            self.fmt.start(out);
         }
-        self.started = true;
-        let mut out = Chunk::default();
-        self.fmt.start(&mut out);
-        self.write(out.bytes());
     }
 
     /// Hand the batch on (to the worker if it has room, else formatted here), and write the
@@ -315,7 +358,8 @@ impl<W: Write, F: Records> Pipe<W, F> {
             self.recycle(job);
             return;
         }
-        self.start();
+        // The text before the first record goes first in the first batch's text.
+        self.start(&mut job.out);
         let width = self.sel.len();
         job.first = !self.shipped;
         job.prev.clear();
@@ -324,6 +368,10 @@ impl<W: Write, F: Records> Pipe<W, F> {
         self.prev.clear();
         self.prev
             .extend_from_slice(&job.values[job.values.len() - width..]);
+        if self.w.is_none() {
+            self.ship_to_writer(job);
+            return;
+        }
         if self.worker.is_none() && self.spawn {
             self.start_worker();
         }
@@ -350,6 +398,30 @@ impl<W: Write, F: Records> Pipe<W, F> {
         self.drain(IN_FLIGHT);
     }
 
+    /// Hand `job` to the worker that owns the writer: formatted here first while the worker
+    /// is behind, so that the two threads share the formatting. Waits while [`IN_FLIGHT`]
+    /// batches are on their way.
+    fn ship_to_writer(&mut self, mut job: Job) {
+        let Some(wk) = &self.worker else {
+            return self.recycle(job);
+        };
+        let mut back = Vec::new();
+        back.extend(wk.done.try_iter());
+        self.at_worker -= back.len();
+        if self.at_worker >= WORKER_JOBS {
+            job.format(&mut self.fmt, self.sel.len());
+        }
+        let sent = wk.jobs.send(job).is_ok();
+        for j in back {
+            self.recycle(j);
+        }
+        if sent {
+            self.at_worker += 1;
+        } else {
+            // The worker stopped at a write error: take the error (and the writer) back.
+            self.stop_worker();
+        }
+    }
     /// Write the text of the batches done, oldest first, until at most `keep` are in flight
     /// (waiting for the worker when that needs it).
     fn drain(&mut self, keep: usize) {
@@ -384,23 +456,25 @@ impl<W: Write, F: Records> Pipe<W, F> {
         }
     }
 
+    /// Start a worker that only formats.
     fn start_worker(&mut self) {
         let (jobs, job_rx) = mpsc::sync_channel::<Job>(WORKER_JOBS);
         let (done_tx, done) = mpsc::channel::<Job>();
-        let mut fmt = self.fmt.clone();
+        let fmt = self.fmt.clone();
         let width = self.sel.len();
         let spawned = thread::Builder::new()
             .name("shadelsi-trace".to_string())
             .spawn(move || {
-                while let Ok(mut job) = job_rx.recv() {
-                    job.format(&mut fmt, width);
-                    if done_tx.send(job).is_err() {
-                        break;
-                    }
-                }
+                serve::<F, io::Sink>(job_rx, done_tx, fmt, width, None);
             });
         match spawned {
-            Ok(handle) => self.worker = Some(Worker { jobs, done, handle }),
+            Ok(handle) => {
+                self.worker = Some(Worker {
+                    jobs,
+                    done,
+                    handle: Handle::Formats(handle),
+                })
+            }
             // No thread: format here from now on.
             Err(_) => self.spawn = false,
         }
@@ -421,6 +495,7 @@ impl<W: Write, F: Records> Pipe<W, F> {
     fn recycle(&mut self, mut job: Job) {
         job.clocks.clear();
         job.values.clear();
+        job.formatted = false;
         job.out.pos = 0;
         self.spare.push(job);
     }
@@ -436,31 +511,48 @@ impl<W: Write, F: Records> Pipe<W, F> {
         }
     }
 
-    /// Stop the worker (after it has formatted what it holds).
+    /// Stop the worker (after it has done what it holds) and take back the writer it owns,
+    /// with its write error.
     fn stop_worker(&mut self) {
-        if let Some(wk) = self.worker.take() {
-            drop(wk.jobs);
-            for job in wk.done.iter() {
-                self.at_worker = self.at_worker.saturating_sub(1);
-                self.recycle(job);
+        let Some(wk) = self.worker.take() else {
+            return;
+        };
+        drop(wk.jobs);
+        for job in wk.done.iter() {
+            self.at_worker = self.at_worker.saturating_sub(1);
+            self.recycle(job);
+        }
+        match wk.handle {
+            Handle::Formats(h) => {
+                if h.join().is_err() {
+                    self.lost_worker();
+                }
             }
-            if wk.handle.join().is_err() {
-                self.lost_worker();
-            }
+            Handle::Writes(h) => match h.join() {
+                Ok(Some((w, e))) => {
+                    self.w = Some(w);
+                    if self.error.is_none() {
+                        self.error = e;
+                    }
+                }
+                // The writer is lost with the thread.
+                Ok(None) | Err(_) => self.lost_worker(),
+            },
         }
     }
 
     /// Format and write everything still pending and the end of the trace; stop the worker.
     fn close(&mut self) {
+        self.closed = true;
         self.ship();
         self.drain(0);
         self.stop_worker();
         if self.error.is_some() {
             return;
         }
-        self.start();
         let mut end = self.spare.pop().unwrap_or_default().out;
         end.pos = 0;
+        self.start(&mut end);
         self.fmt.end(self.last, &mut end);
         self.write(end.bytes());
     }
@@ -477,11 +569,47 @@ impl<W: Write, F: Records> Pipe<W, F> {
     }
 }
 
+impl<W: Write + Send + 'static, F: Records> Pipe<W, F> {
+    /// Hand the writer to a worker thread, which then writes the text as well as formatting
+    /// it: the calling thread only batches the values (and formats a batch while the worker
+    /// is behind). Only before the first batch; if no thread can be started, nothing changes.
+    pub(crate) fn writer_thread(&mut self) {
+        if self.started || self.worker.is_some() || self.w.is_none() {
+            return;
+        }
+        let (jobs, job_rx) = mpsc::sync_channel::<Job>(IN_FLIGHT);
+        let (done_tx, done) = mpsc::channel::<Job>();
+        // The writer goes over only once the thread is there (a failed spawn would drop it).
+        let (give, take) = mpsc::sync_channel::<W>(1);
+        let fmt = self.fmt.clone();
+        let width = self.sel.len();
+        let spawned = thread::Builder::new()
+            .name("shadelsi-trace".to_string())
+            .spawn(move || {
+                let w = take.recv().ok()?;
+                serve(job_rx, done_tx, fmt, width, Some(w))
+            });
+        let Ok(handle) = spawned else {
+            return;
+        };
+        if let Some(w) = self.w.take() {
+            if let Err(mpsc::SendError(w)) = give.send(w) {
+                self.w = Some(w);
+            }
+        }
+        self.worker = Some(Worker {
+            jobs,
+            done,
+            handle: Handle::Writes(handle),
+        });
+    }
+}
+
 impl<W: Write, F: Records> Drop for Pipe<W, F> {
     /// A sink dropped without `finish` still writes what it holds (as a `BufWriter` does);
     /// errors are ignored there. While unwinding from a panic only the worker is stopped.
     fn drop(&mut self) {
-        if self.w.is_none() {
+        if self.closed {
             return;
         }
         if thread::panicking() {

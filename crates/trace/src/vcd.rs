@@ -502,6 +502,15 @@ impl<W: Write> VcdSink<W> {
     }
 }
 
+impl<W: Write + Send + 'static> VcdSink<W> {
+    /// Hand the writer to the sink's worker thread, which then writes the text as well as
+    /// formatting it (see [`crate::Sink::with_writer_thread`]). Call it before the first clock.
+    pub fn with_writer_thread(mut self) -> VcdSink<W> {
+        self.pipe.writer_thread();
+        self
+    }
+}
+
 impl<W: Write> Probe for VcdSink<W> {
     #[inline(always)]
     fn wanted(&self) -> u64 {

@@ -323,3 +323,95 @@ fn long_fst_holds_every_value_across_blocks() {
         assert_eq!(times.last(), Some(&((last.unwrap() + 1) * 100)));
     }
 }
+
+/// A writer that is slow (so that the worker owning it falls behind and the calling thread
+/// formats batches too), keeping what it is given.
+#[derive(Default)]
+struct Slow(Vec<u8>);
+
+impl Write for Slow {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        std::thread::sleep(std::time::Duration::from_millis(3));
+        self.0.extend_from_slice(buf);
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+/// The text of `format` for `run` through a sink whose worker owns the writer `w`.
+fn on_writer_thread<W: Write + Send + 'static>(
+    format: &str,
+    w: W,
+    window: &Window,
+    run: &[(u64, Vec<u64>)],
+) -> io::Result<W> {
+    let mut sink = match format {
+        "vcd" => Sink::Vcd(
+            VcdSink::new(w, &signals(), window, PERIOD_NS)
+                .unwrap()
+                .with_date("D"),
+        ),
+        f => Sink::new(f.parse().unwrap(), w, &signals(), window, PERIOD_NS).unwrap(),
+    }
+    .with_writer_thread();
+    feed(&mut sink, run);
+    sink.finish()
+}
+
+#[test]
+fn long_traces_written_on_the_worker_are_the_plain_text() {
+    let run = run();
+    for (window, sel, inside) in windows() {
+        let kept: Vec<_> = run.iter().filter(|(c, _)| inside(*c)).cloned().collect();
+        let want = [
+            ("csv", csv_plain(&kept, &sel)),
+            ("jsonl", jsonl_plain(&kept, &sel)),
+            (
+                "vcd",
+                vcd_plain(&vcd_header(&window), &kept, &sel, window.clocks.start),
+            ),
+        ];
+        for (format, want) in want {
+            let fast = on_writer_thread(format, Vec::new(), &window, &run).unwrap();
+            assert!(fast == want.as_bytes(), "{format} differs for {window:?}");
+            // Batches formatted on both threads, written in order by the worker.
+            let slow = on_writer_thread(format, Slow::default(), &window, &run).unwrap();
+            assert!(
+                slow.0 == want.as_bytes(),
+                "{format} (slow writer) differs for {window:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn long_write_errors_on_the_worker_come_back_from_finish() {
+    let run = run();
+    for format in ["csv", "jsonl", "vcd"] {
+        for left in [0, 5_000, 300_000] {
+            let e = on_writer_thread(format, Failing { left }, &Window::all(), &run)
+                .err()
+                .expect("the write error is reported");
+            assert_eq!(e.to_string(), "disk full", "{format} after {left} bytes");
+        }
+    }
+}
+
+#[test]
+fn a_dropped_sink_on_the_worker_writes_what_it_holds() {
+    let run = run();
+    let sel: Vec<usize> = (0..signals().len()).collect();
+    let out = Shared::default();
+    let mut sink = CsvSink::new(out.clone(), &signals(), &Window::all())
+        .unwrap()
+        .with_writer_thread();
+    feed(&mut sink, &run);
+    drop(sink);
+    let text = String::from_utf8(out.0.lock().unwrap().clone()).unwrap();
+    assert!(
+        text == csv_plain(&run, &sel),
+        "the dropped sink's text differs"
+    );
+}
