@@ -422,6 +422,7 @@ impl<W: Write, F: Records> Pipe<W, F> {
             self.stop_worker();
         }
     }
+
     /// Write the text of the batches done, oldest first, until at most `keep` are in flight
     /// (waiting for the worker when that needs it).
     fn drain(&mut self, keep: usize) {
@@ -594,7 +595,9 @@ impl<W: Write + Send + 'static, F: Records> Pipe<W, F> {
         };
         if let Some(w) = self.w.take() {
             if let Err(mpsc::SendError(w)) = give.send(w) {
+                // The thread is gone already: keep writing here.
                 self.w = Some(w);
+                return;
             }
         }
         self.worker = Some(Worker {
