@@ -38,7 +38,7 @@ const ASCII0: u64 = 0x3030_3030_3030_3030;
 /// The digits of `n` (from 1 to below `10^8`) without leading zeros as ASCII bytes of a
 /// little-endian `u64` (the bytes past them are zero), and how many there are.
 #[inline(always)]
-fn digits(n: u64) -> (u64, usize) {
+pub(crate) fn digits(n: u64) -> (u64, usize) {
     debug_assert!(n >= 1);
     let raw = lanes8(n);
     // The leading zero digits are the low zero bytes.

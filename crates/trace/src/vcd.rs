@@ -1,7 +1,7 @@
 //! The VCD sink (IEEE 1364-2005 section 18, four-state value change dump; the chip only ever
 //! dumps 0 and 1).
 
-use crate::num::{write_bits, write_u64, Dst, MAX_BITS, MAX_DEC};
+use crate::num::{digits, write_bits, write_u64, Dst, MAX_BITS, MAX_DEC};
 use crate::out::{append, Chunk, Pipe, Record, Records};
 use crate::{TraceError, Window};
 use shadelsi_hw::{Probe, Signal};
@@ -144,6 +144,42 @@ impl Dumps {
 /// `usize` index) and the line break.
 const SUFFIX: usize = 16;
 
+/// What follows a clock's digits at its two edges when a clock is `10^k` ticks (`k` from 1 to
+/// 7, as the built-in 100 ns period in ns): the rise is the clock's digits and `k` zeros, the
+/// fall its digits, a 5 and `k - 1` zeros. So a clock's number is converted once for both.
+#[derive(Debug, Clone, Copy)]
+struct Edges {
+    /// The zeros, the line break and `1!`, and the line break.
+    rise: [u8; EDGE],
+    rise_len: usize,
+    /// The 5 and zeros, the line break and `0!`, and the line break.
+    fall: [u8; EDGE],
+    fall_len: usize,
+}
+
+/// Room for an edge's text after the clock's digits: seven digits and two line breaks and
+/// `1!` or `0!`.
+const EDGE: usize = 16;
+
+impl Edges {
+    fn new(ts: VcdTimescale) -> Option<Edges> {
+        let k = (1..=7).find(|&k| ts.ticks_per_clock == 10u64.pow(k))? as usize;
+        let piece = |text: String| {
+            let mut p = [0; EDGE];
+            p[..text.len()].copy_from_slice(text.as_bytes());
+            (p, text.len())
+        };
+        let (rise, rise_len) = piece(format!("{}\n1!\n", "0".repeat(k)));
+        let (fall, fall_len) = piece(format!("5{}\n0!\n", "0".repeat(k - 1)));
+        Some(Edges {
+            rise,
+            rise_len,
+            fall,
+            fall_len,
+        })
+    }
+}
+
 /// `$dumpvars` and `$end` around the first clock's values, each with its line break.
 const DUMPVARS: &[u8; 10] = b"$dumpvars\n";
 const END: &[u8; 5] = b"$end\n";
@@ -283,6 +319,8 @@ struct VcdRecords {
     first: bool,
     /// The first clock of the window (the end of a dump of no clock).
     start: u64,
+    /// The edges' text after the clock's digits, for a clock of a power of ten ticks.
+    edges: Option<Edges>,
     /// The most bytes a clock takes.
     room: usize,
 }
@@ -323,6 +361,21 @@ impl Record for VcdRecords {
     #[inline(always)]
     fn write<D: Dst + ?Sized>(&mut self, buf: &mut D, clock: u64, values: &[u64]) -> usize {
         let first = std::mem::take(&mut self.first);
+        if let Some(e) = self
+            .edges
+            .filter(|_| !first && (1..100_000_000).contains(&clock))
+        {
+            // `#`, the clock's digits (converted once, stored twice) and the edge's text.
+            let (x, n) = digits(clock);
+            buf.put(0, b"#");
+            buf.put(1, &x.to_le_bytes());
+            buf.put(1 + n, &e.rise);
+            let pos = self.dumps.changes(values, false, buf, 1 + n + e.rise_len);
+            buf.put(pos, b"#");
+            buf.put(pos + 1, &x.to_le_bytes());
+            buf.put(pos + 1 + n, &e.fall);
+            return pos + 1 + n + e.fall_len;
+        }
         let tpc = self.ts.ticks_per_clock;
         let rise = clock.saturating_mul(tpc);
         let mut pos = Self::time(buf, 0, rise);
@@ -465,6 +518,7 @@ impl<W: Write> VcdSink<W> {
             first: true,
             dumps: Dumps { list: dumps },
             start: window.clocks.start,
+            edges: Edges::new(ts),
             room,
         };
         Ok(VcdSink {

@@ -114,8 +114,18 @@ fn jsonl_plain(run: &[(u64, Vec<u64>)], sel: &[usize]) -> String {
 /// The dump of `run` over the signals `sel`: `header` (the text before the first clock), then
 /// the clocks, changes only after the first, then the end of the last clock.
 fn vcd_plain(header: &str, run: &[(u64, Vec<u64>)], sel: &[usize], start: u64) -> String {
+    vcd_plain_at(header, run, sel, start, 100)
+}
+
+/// [`vcd_plain`] for a clock of `tpc` ticks.
+fn vcd_plain_at(
+    header: &str,
+    run: &[(u64, Vec<u64>)],
+    sel: &[usize],
+    start: u64,
+    tpc: u64,
+) -> String {
     let sigs = signals();
-    let tpc = 100;
     let mut t = header.to_string();
     let mut prev: Option<&Vec<u64>> = None;
     let mut last: Option<u64> = None;
@@ -154,7 +164,12 @@ fn vcd_plain(header: &str, run: &[(u64, Vec<u64>)], sel: &[usize], start: u64) -
 
 /// The header a VCD sink writes: its whole text for no clock, but the final timestamp.
 fn vcd_header(window: &Window) -> String {
-    let sink = VcdSink::new(Vec::new(), &signals(), window, PERIOD_NS)
+    vcd_header_at(window, PERIOD_NS)
+}
+
+/// [`vcd_header`] for a clock of `period_ns`.
+fn vcd_header_at(window: &Window, period_ns: u32) -> String {
+    let sink = VcdSink::new(Vec::new(), &signals(), window, period_ns)
         .unwrap()
         .with_date("D");
     let text = String::from_utf8(sink.finish().unwrap()).unwrap();
@@ -414,4 +429,32 @@ fn a_dropped_sink_on_the_worker_writes_what_it_holds() {
         text == csv_plain(&run, &sel),
         "the dropped sink's text differs"
     );
+}
+
+#[test]
+fn vcd_timestamps_at_every_period_and_digit_count() {
+    let run = run();
+    let sel: Vec<usize> = (0..signals().len()).collect();
+    let window = Window::all();
+    // From clock 0, and across 10^8 and 10^9 (eight digits to nine, nine to ten); clocks of
+    // 10^k ticks (100, 10, 1000, 10^7) and of others (2, 3000, 7000).
+    for first in [0u64, 99_999_000, 999_999_000] {
+        let run: Vec<_> = run[..3000]
+            .iter()
+            .enumerate()
+            .map(|(k, (_, v))| (first + k as u64, v.clone()))
+            .collect();
+        for period in [100, 10, 1, 10_000, 2, 3, 7] {
+            let tpc = shadelsi_trace::VcdTimescale::from_period_ns(period)
+                .unwrap()
+                .ticks_per_clock;
+            let mut sink = VcdSink::new(Vec::new(), &signals(), &window, period)
+                .unwrap()
+                .with_date("D");
+            feed(&mut sink, &run);
+            let text = String::from_utf8(sink.finish().unwrap()).unwrap();
+            let want = vcd_plain_at(&vcd_header_at(&window, period), &run, &sel, 0, tpc);
+            assert!(text == want, "VCD differs from clock {first}, {period} ns");
+        }
+    }
 }
