@@ -8,6 +8,23 @@ use shadelsi_hw::Signal;
 /// stores of the digit formatting; copied whole to the record.
 pub(crate) const SLOT: usize = 32;
 
+/// A field's slot and the record from `at`: each store goes to both, at the same offset.
+struct Both<'a, D: ?Sized> {
+    /// Positions in the slot stay below 16 (a lead, a sign, 20 digits in 8-byte stores
+    /// ending by byte 22).
+    slot: Win<'a, 15, SLOT>,
+    out: &'a mut D,
+    at: usize,
+}
+
+impl<D: Dst + ?Sized> Dst for Both<'_, D> {
+    #[inline(always)]
+    fn put<const N: usize>(&mut self, pos: usize, src: &[u8; N]) {
+        self.slot.put(pos, src);
+        self.out.put(self.at + pos, src);
+    }
+}
+
 #[derive(Debug, Clone, Copy)]
 struct Field {
     /// The lead (`,` for CSV, nothing for JSON Lines) and the value; past `len`, scratch.
@@ -87,18 +104,25 @@ impl Fields {
             pos = before(k, buf, pos);
             if v != f.prev {
                 f.prev = v;
-                // Positions in the text stay below 16 (a lead, a sign, 20 digits in 8-byte
-                // stores ending by byte 22).
+                // The new text goes to the slot and the record at once: copying the slot
+                // right after its piecewise stores would wait for them (no store forwarding).
+                let [head, ..] = f.text;
+                buf.put(pos, &[head]);
                 f.len = write_value(
-                    &mut Win::<15, SLOT>::new(&mut f.text),
+                    &mut Both {
+                        slot: Win::new(&mut f.text),
+                        out: &mut *buf,
+                        at: pos,
+                    },
                     lead,
                     v,
                     f.shift,
                     f.signed,
                 );
+            } else {
+                // The whole slot: the bytes past the text are written over by what follows.
+                buf.put(pos, &f.text);
             }
-            // The whole slot: the bytes past the text are written over by what follows.
-            buf.put(pos, &f.text);
             pos += f.len;
         }
         pos
