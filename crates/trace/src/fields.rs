@@ -106,6 +106,7 @@ impl Fields {
                 f.prev = v;
                 // The new text goes to the slot and the record at once: copying the slot
                 // right after its piecewise stores would wait for them (no store forwarding).
+                // The slot's first byte is the lead (or, with none, written over by the value).
                 let [head, ..] = f.text;
                 buf.put(pos, &[head]);
                 f.len = write_value(
