@@ -7,9 +7,10 @@
 //! The snapshots are batched; a full batch is formatted on a worker thread the sink starts
 //! (while the model runs on) and its text is written to the writer, in order, in large writes:
 //! on the calling thread, or on the worker once the sink has the writer there
-//! ([`Sink::with_writer_thread`], for a `Send` writer), which frees the model's thread. A [`Window`] limits a trace to a clock range and to a set of
-//! signals; a sink tells the model which signals it reads ([`shadelsi_hw::Probe::wanted`]),
-//! and the model captures only their blocks.
+//! ([`Sink::with_writer_thread`], for a `Send` writer), which frees the model's thread. A
+//! [`Window`] limits a trace to a clock range and to a set of signals; a sink tells the model
+//! which signals it reads ([`shadelsi_hw::Probe::wanted`]), and the model captures only their
+//! blocks.
 //!
 //! - [`CsvSink`]: a header row `clock,<signal names...>`, then one row per clock.
 //! - [`JsonlSink`]: one JSON object per clock, `{"clock":N,"bus.valid":1,...}`.
