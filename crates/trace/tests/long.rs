@@ -114,8 +114,18 @@ fn jsonl_plain(run: &[(u64, Vec<u64>)], sel: &[usize]) -> String {
 /// The dump of `run` over the signals `sel`: `header` (the text before the first clock), then
 /// the clocks, changes only after the first, then the end of the last clock.
 fn vcd_plain(header: &str, run: &[(u64, Vec<u64>)], sel: &[usize], start: u64) -> String {
+    vcd_plain_at(header, run, sel, start, 100)
+}
+
+/// [`vcd_plain`] for a clock of `tpc` ticks.
+fn vcd_plain_at(
+    header: &str,
+    run: &[(u64, Vec<u64>)],
+    sel: &[usize],
+    start: u64,
+    tpc: u64,
+) -> String {
     let sigs = signals();
-    let tpc = 100;
     let mut t = header.to_string();
     let mut prev: Option<&Vec<u64>> = None;
     let mut last: Option<u64> = None;
@@ -154,7 +164,12 @@ fn vcd_plain(header: &str, run: &[(u64, Vec<u64>)], sel: &[usize], start: u64) -
 
 /// The header a VCD sink writes: its whole text for no clock, but the final timestamp.
 fn vcd_header(window: &Window) -> String {
-    let sink = VcdSink::new(Vec::new(), &signals(), window, PERIOD_NS)
+    vcd_header_at(window, PERIOD_NS)
+}
+
+/// [`vcd_header`] for a clock of `period_ns`.
+fn vcd_header_at(window: &Window, period_ns: u32) -> String {
+    let sink = VcdSink::new(Vec::new(), &signals(), window, period_ns)
         .unwrap()
         .with_date("D");
     let text = String::from_utf8(sink.finish().unwrap()).unwrap();
@@ -329,5 +344,125 @@ fn long_fst_holds_every_value_across_blocks() {
         }
         assert!(checked > 40_000, "{checked}");
         assert_eq!(times.last(), Some(&((last.unwrap() + 1) * 100)));
+    }
+}
+
+/// A writer that is slow (so that the worker owning it falls behind and the calling thread
+/// formats batches too), keeping what it is given.
+#[derive(Default)]
+struct Slow(Vec<u8>);
+
+impl Write for Slow {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        std::thread::sleep(std::time::Duration::from_millis(3));
+        self.0.extend_from_slice(buf);
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+/// The text of `format` for `run` through a sink whose worker owns the writer `w`.
+fn on_writer_thread<W: Write + Send + 'static>(
+    format: &str,
+    w: W,
+    window: &Window,
+    run: &[(u64, Vec<u64>)],
+) -> io::Result<W> {
+    let mut sink = match format {
+        "vcd" => Sink::Vcd(
+            VcdSink::new(w, &signals(), window, PERIOD_NS)
+                .unwrap()
+                .with_date("D"),
+        ),
+        f => Sink::new(f.parse().unwrap(), w, &signals(), window, PERIOD_NS).unwrap(),
+    }
+    .with_writer_thread();
+    feed(&mut sink, run);
+    sink.finish()
+}
+
+#[test]
+fn long_traces_written_on_the_worker_are_the_plain_text() {
+    let run = run();
+    for (window, sel, inside) in windows() {
+        let kept: Vec<_> = run.iter().filter(|(c, _)| inside(*c)).cloned().collect();
+        let want = [
+            ("csv", csv_plain(&kept, &sel)),
+            ("jsonl", jsonl_plain(&kept, &sel)),
+            (
+                "vcd",
+                vcd_plain(&vcd_header(&window), &kept, &sel, window.clocks.start),
+            ),
+        ];
+        for (format, want) in want {
+            let fast = on_writer_thread(format, Vec::new(), &window, &run).unwrap();
+            assert!(fast == want.as_bytes(), "{format} differs for {window:?}");
+            // Batches formatted on both threads, written in order by the worker.
+            let slow = on_writer_thread(format, Slow::default(), &window, &run).unwrap();
+            assert!(
+                slow.0 == want.as_bytes(),
+                "{format} (slow writer) differs for {window:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn long_write_errors_on_the_worker_come_back_from_finish() {
+    let run = run();
+    for format in ["csv", "jsonl", "vcd"] {
+        for left in [0, 5_000, 300_000] {
+            let e = on_writer_thread(format, Failing { left }, &Window::all(), &run)
+                .err()
+                .expect("the write error is reported");
+            assert_eq!(e.to_string(), "disk full", "{format} after {left} bytes");
+        }
+    }
+}
+
+#[test]
+fn a_dropped_sink_on_the_worker_writes_what_it_holds() {
+    let run = run();
+    let sel: Vec<usize> = (0..signals().len()).collect();
+    let out = Shared::default();
+    let mut sink = CsvSink::new(out.clone(), &signals(), &Window::all())
+        .unwrap()
+        .with_writer_thread();
+    feed(&mut sink, &run);
+    drop(sink);
+    let text = String::from_utf8(out.0.lock().unwrap().clone()).unwrap();
+    assert!(
+        text == csv_plain(&run, &sel),
+        "the dropped sink's text differs"
+    );
+}
+
+#[test]
+fn vcd_timestamps_at_every_period_and_digit_count() {
+    let run = run();
+    let sel: Vec<usize> = (0..signals().len()).collect();
+    let window = Window::all();
+    // From clock 0, and across 10^8 and 10^9 (eight digits to nine, nine to ten); clocks of
+    // 10^k ticks (100, 10, 1000, 10^7) and of others (2, 3000, 7000).
+    for first in [0u64, 99_999_000, 999_999_000] {
+        let run: Vec<_> = run[..3000]
+            .iter()
+            .enumerate()
+            .map(|(k, (_, v))| (first + k as u64, v.clone()))
+            .collect();
+        for period in [100, 10, 1, 10_000, 2, 3, 7] {
+            let tpc = shadelsi_trace::VcdTimescale::from_period_ns(period)
+                .unwrap()
+                .ticks_per_clock;
+            let mut sink = VcdSink::new(Vec::new(), &signals(), &window, period)
+                .unwrap()
+                .with_date("D");
+            feed(&mut sink, &run);
+            let text = String::from_utf8(sink.finish().unwrap()).unwrap();
+            let want = vcd_plain_at(&vcd_header_at(&window, period), &run, &sel, 0, tpc);
+            assert!(text == want, "VCD differs from clock {first}, {period} ns");
+        }
     }
 }
