@@ -213,12 +213,22 @@ pub fn write_trace(
     let mut done: Option<Traced> = None;
     let period = spec.clock.period_ns;
     let written = match output {
-        Output::Text(format) => write_atomic(out, |w| {
+        Output::Text(format) if out.as_os_str() == "-" => write_atomic(out, |w| {
             let sink = Sink::new(format, w, &signals, &window, period)?;
             let (sink, t) = ctx.run(sink)?;
             sink.finish()?;
             done = Some(t);
             Ok(())
+        }),
+        // A file is owned by the sink's worker thread, which formats and writes it: the
+        // model's thread only steps and copies values (docs/results.md, section 6).
+        Output::Text(format) => crate::output::write_atomic_file(out, "the trace", |file| {
+            let w = std::io::BufWriter::with_capacity(1 << 16, file);
+            let sink = Sink::new(format, w, &signals, &window, period)?.with_writer_thread();
+            let (sink, t) = ctx.run(sink)?;
+            let file = sink.finish()?.into_inner().map_err(|e| e.into_error())?;
+            done = Some(t);
+            Ok(file)
         }),
         Output::Fst => crate::output::write_atomic_file(out, "FST", |file| {
             let w = std::io::BufWriter::new(file);

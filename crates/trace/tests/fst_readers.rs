@@ -151,9 +151,12 @@ fn assert_same_changes(fst: &[u8], vcd: &str, window_start: u64) {
     // The header's time zero is a display offset for GTKWave (fst-writer wrote the window's
     // start there, and GTKWave showed a window from clock 5000 at twice its time).
     assert!(
-        text.lines().all(|l| !l.starts_with("$timezero") || l.contains(" 0 ")),
+        text.lines()
+            .all(|l| !l.starts_with("$timezero") || l.contains(" 0 ")),
         "a time zero other than 0: {}",
-        text.lines().find(|l| l.starts_with("$timezero")).unwrap_or("")
+        text.lines()
+            .find(|l| l.starts_with("$timezero"))
+            .unwrap_or("")
     );
     let (mut from_fst, end_fst) = changes(&text);
     let (mut from_vcd, end_vcd) = changes(vcd);
