@@ -428,7 +428,8 @@ fn bad_obj_file_names_the_field() {
     let e = parse(text, "x.json", dir.path()).unwrap_err();
     assert_eq!(e.field(), Some("meshes[0].obj.path"));
     assert!(
-        e.to_string().contains("`bad.obj`: not a valid OBJ file"),
+        e.to_string()
+            .contains("`bad.obj`: line 2: face index `2` out of range (1 vertices in the file)"),
         "{e}"
     );
     std::fs::write(dir.path().join("bad.obj"), "v 0 0 0\n").unwrap();
