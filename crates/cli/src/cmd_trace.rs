@@ -78,7 +78,13 @@ pub fn run(a: Args) -> Result<()> {
         },
         // Standard output has no extension: CSV unless --format says otherwise.
         None if out.as_os_str() == "-" => Format::Csv,
-        None => Format::from_path(&out).map_err(|e| anyhow!("{e}; or name one with --format"))?,
+        None => Format::from_path(&out).map_err(|_| {
+            anyhow!(
+                "{}: cannot tell the trace format from the extension: expected .csv, .jsonl or \
+                 .ndjson, or name one with --format (`shadelsi vcd` writes .vcd and .fst)",
+                out.display()
+            )
+        })?,
     };
     if format == Format::Vcd || fst {
         bail!(

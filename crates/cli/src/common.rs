@@ -246,9 +246,20 @@ pub fn fmt_ns(ns: f64) -> String {
     }
 }
 
-/// The triangles per mode of a setup, as one summary line.
+/// The triangles per mode of a setup, as one summary line. Only triangles that cover a pixel
+/// row are sent; the line says how many of the scene's were not (they need no command).
 pub fn mode_line(s: &shadelsi_setup::SetupStats, spec: &Spec) -> String {
-    format!("  triangles per mode: {}", s.per_mode_line(spec))
+    let sent: usize = s.mode_triangles.iter().sum();
+    let unsent = s.triangles.saturating_sub(sent);
+    let note = if unsent > 0 {
+        format!(
+            " ({unsent} of {} cover no pixel row and are not sent)",
+            s.triangles
+        )
+    } else {
+        String::new()
+    };
+    format!("  triangles per mode: {}{note}", s.per_mode_line(spec))
 }
 
 /// The register-range contract's counts of a setup, as one summary line.

@@ -133,7 +133,11 @@ pub enum TraceError {
     #[error("invalid clock window `{text}`: {msg}")]
     Window { text: String, msg: String },
     /// A signal filter names a signal (or scope) the chip does not have.
-    #[error("unknown signal `{name}`; valid signals are: {}", valid.join(", "))]
+    #[error(
+        "unknown signal `{name}`; give signal names or the scopes they are in (e.g. `bus`, \
+         `array.d`), from: {}",
+        valid.join(", ")
+    )]
     UnknownSignal { name: String, valid: Vec<String> },
     /// A format name that is not `csv`, `jsonl`/`ndjson` or `vcd`.
     #[error("unknown trace format `{0}`: expected csv, jsonl (or ndjson) or vcd")]
