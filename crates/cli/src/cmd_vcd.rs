@@ -15,7 +15,8 @@ use std::path::Path;
 pub struct Args {
     #[command(flatten)]
     pub common: Common,
-    /// Waveform format: vcd or fst (default: from the --out extension, .vcd or .fst; else vcd).
+    /// Waveform format: vcd or fst (default: from the --out extension, .vcd or .fst; else vcd; a
+    /// .vcd or .fst --out must agree with it).
     #[arg(long, value_name = "vcd|fst")]
     pub format: Option<String>,
     /// Also write a GTKWave save file beside the waveform (its name with the extension .gtkw,
@@ -34,6 +35,16 @@ fn output(format: Option<&str>, out: Option<&Path>) -> Result<Output> {
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
     let name = match (format, ext.as_deref()) {
+        // A `.vcd` file holding FST (or the reverse) would not open as its name says.
+        (Some(f), Some(e @ ("vcd" | "fst")))
+            if ["vcd", "fst"].iter().any(|k| f.eq_ignore_ascii_case(k))
+                && !f.eq_ignore_ascii_case(e) =>
+        {
+            bail!(
+                "--format {f}: --out {} ends in .{e}; give a matching --out or leave --format out",
+                out.map(|p| p.display().to_string()).unwrap_or_default()
+            )
+        }
         (Some(f), _) => f.to_ascii_lowercase(),
         (None, Some("fst")) => "fst".to_string(),
         _ => "vcd".to_string(),
