@@ -740,12 +740,17 @@ fn a_format_that_contradicts_the_extension_is_refused_with_no_file() {
     for (format, out) in [("fst", "x.vcd"), ("vcd", "x.fst")] {
         let o = Command::new(env!("CARGO_BIN_EXE_shadelsi"))
             .current_dir(dir.path())
-            .args(["vcd", "--scene", "triangle", "--format", format, "--out", out])
+            .args([
+                "vcd", "--scene", "triangle", "--format", format, "--out", out,
+            ])
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{err}");
-        assert!(err.contains(&format!("--format {format}: --out {out}")), "{err}");
+        assert!(
+            err.contains(&format!("--format {format}: --out {out}")),
+            "{err}"
+        );
         assert!(!dir.path().join(out).exists());
     }
 }

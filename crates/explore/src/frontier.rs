@@ -39,6 +39,11 @@ fn f3(v: Option<f64>) -> String {
     v.map_or_else(|| "-".into(), |x| format!("{x:.3}"))
 }
 
+/// Mean errors with one digit more: two points a frontier tells apart must not print alike.
+fn f4(v: Option<f64>) -> String {
+    v.map_or_else(|| "-".into(), |x| format!("{x:.4}"))
+}
+
 fn status(r: &Record) -> String {
     let s = match r.status {
         Status::Ok => "ok",
@@ -82,7 +87,7 @@ pub fn markdown(records: &[Record]) -> String {
                 r.method,
                 f3(r.pixels_per_clock),
                 opt(r.error_max),
-                f3(r.error_mean),
+                f4(r.error_mean),
                 opt(r.error_p99),
                 r.edge_jump.map_or_else(|| "-".into(), fmt_num),
                 opt(r.cells),
@@ -108,7 +113,7 @@ pub fn markdown(records: &[Record]) -> String {
             opt(r.clocks),
             opt(r.words),
             opt(r.error_max),
-            f3(r.error_mean),
+            f4(r.error_mean),
             opt(r.error_p99),
             r.edge_jump.map_or_else(|| "-".into(), fmt_num),
             opt(r.cells),
