@@ -2,8 +2,9 @@
 //! probe for its signals once, and captures anew only what a clock can change (after a clock
 //! that starts drained, not the array's and the pipeline's registers). Each clock's snapshot
 //! must be the one `Chip::step_probed` builds afresh, and the chip's state after the run the
-//! one it leaves: checked on the built-in scenes and methods, for every signal and for probes
-//! that want a few, in runs handed back at many points.
+//! one it leaves: checked on the built-in scenes and methods, on the built-in spec and
+//! shadelsi-2, for every signal and for probes that want a few, in runs handed back at many
+//! points.
 
 use shadelsi_hw::{BusIn, Chip, Driver, Probe};
 use shadelsi_setup::{setup, Method, SetupOptions};
@@ -84,7 +85,18 @@ fn wanted(chip: &Chip, names: &[&str]) -> u64 {
 
 #[test]
 fn traced_runs_hand_the_probe_each_clocks_own_snapshot() {
-    let spec = Spec::builtin();
+    traced_runs_on(&Spec::builtin());
+}
+
+#[test]
+fn traced_runs_on_the_second_spec_too() {
+    // Dense packing, a 64-bit bus and a span queue of 8: other drained clocks and decoders.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/hw-spec/shadelsi-2.json");
+    traced_runs_on(&Spec::load(std::path::Path::new(path)).unwrap());
+}
+
+fn traced_runs_on(spec: &Spec) {
+    let spec = spec.clone();
     for name in ["default", "two-materials", "triangle"] {
         let scene = shadelsi_scene::builtin(name).unwrap();
         let size = (scene.width, scene.height);

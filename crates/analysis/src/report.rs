@@ -557,7 +557,7 @@ pub struct Options {
     pub check: bool,
     /// Sections to build (all when empty).
     pub only: Vec<String>,
-    /// Leave out the timing sections (bench, waveforms-corpus).
+    /// Leave out the timing sections (bench, waveforms-corpus, trace-instructions).
     pub no_bench: bool,
 }
 

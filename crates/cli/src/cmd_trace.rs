@@ -189,6 +189,13 @@ pub fn write_trace(
     // The save file's place is checked before the dump is written, so that a failure does not
     // leave a dump behind from a command that failed.
     let gtkw_path = out.with_extension("gtkw");
+    if gtkw && gtkw_path == out {
+        bail!(
+            "--gtkw: --out {} is the save file's own name (the dump's name with the extension \
+             .gtkw); give the dump another extension, e.g. .vcd or .fst",
+            out.display()
+        );
+    }
     if gtkw {
         shadelsi_outfile::check(&gtkw_path).map_err(|e| {
             anyhow!(

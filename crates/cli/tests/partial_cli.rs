@@ -185,3 +185,23 @@ fn a_save_file_that_cannot_be_written_leaves_no_dump() {
     assert!(!dir.path().join("x.vcd").exists(), "a dump is left behind");
     assert!(temps(dir.path()).is_empty());
 }
+
+#[test]
+fn a_dump_named_like_its_save_file_is_refused() {
+    // `--out t.gtkw --gtkw` wrote the dump, then the save file over it.
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_shadelsi"))
+        .current_dir(dir.path())
+        .args([
+            "vcd", "--scene", "triangle", "--format", "vcd", "--out", "t.gtkw", "--gtkw",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("is the save file's own name"),
+        "{}",
+        text(&o)
+    );
+    assert!(!dir.path().join("t.gtkw").exists());
+}

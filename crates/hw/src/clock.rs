@@ -253,8 +253,16 @@ mod tests {
         fn a_drained_clock_is_the_general_clock(
             cmds in prop::collection::vec((any::<u8>(), any::<u64>(), any::<u64>()), 1..60),
             cut in any::<prop::sample::Index>(),
+            second in any::<bool>(),
         ) {
-            let spec = Spec::builtin();
+            // The built-in spec, or shadelsi-2 (dense packing, a 64-bit bus, a queue of 8),
+            // whose drained clocks decode otherwise; any word stream is the chip's input.
+            let spec = if second {
+                let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../hw-spec/shadelsi-2.json");
+                Spec::load(std::path::Path::new(path)).unwrap()
+            } else {
+                Spec::builtin()
+            };
             let mut a = Chip::new(&spec, 16, 12);
             let mut b = Chip::new(&spec, 16, 12);
             let mut words = stream(&a, &cmds);

@@ -11,8 +11,8 @@
 //! The encoder is our own rather than the `fst-writer` crate's: that crate takes each value
 //! as a string of ASCII digits and packs it digit by digit (15,785 instructions a traced clock
 //! of the bench's stress stream, callgrind), and libfst's own 64-bit entry point makes digits
-//! first too. Taking the integers, a traced clock costs 1,732 (docs/results.md, "The FST
-//! encoder"), for a file 1 to 2 % larger.
+//! first too. Taking the integers, a traced clock costs about a ninth of that (the generated
+//! `trace-instructions` block of docs/results.md), for a file 1 to 2 % larger.
 
 use crate::fst_block::{Blocks, FstPack, Shape, Tally};
 use crate::fst_head::{header, patch_header, HeadInfo, Hierarchy};
@@ -64,7 +64,10 @@ fn exponent(unit: &str) -> i8 {
 /// nested scopes mirroring their dotted names, the time scale from the clock period (see
 /// [`VcdTimescale`]); `clk` rises at `clock * period` with the clock's values and falls at the
 /// half period; the file ends at the end of the last clock. Before the first traced clock (at
-/// times from 0) every value is unknown. Write errors are kept for [`FstSink::finish`].
+/// times from 0) every value is unknown. Write errors are kept for [`FstSink::finish`]. The
+/// blocks are encoded on the pipeline's worker (or here while it is behind) and written here,
+/// as the end needs the writer to seek. A sink dropped without `finish` leaves a file without
+/// its end block and header counts, which readers refuse: write it atomically, as the CLI does.
 pub struct FstSink<W: Write + Seek> {
     pipe: Pipe<W, Blocks>,
     shape: Arc<Shape>,
@@ -210,8 +213,8 @@ impl<W: Write + Seek> FstSink<W> {
         self.ts
     }
 
-    /// Write what is pending, the end of the dump (the end of the last clock, or one tick past
-    /// the window's start for a dump of no clock: a file with no time does not read back) and
+    /// Write what is pending, the end of the dump (the end of the last clock, or the window's
+    /// start for a dump of no clock, at least one tick: a file with no time does not read back) and
     /// the header's end time and block count; return the writer, or the first error.
     pub fn finish(self) -> io::Result<W> {
         let mut w = self.pipe.finish()?;

@@ -138,8 +138,8 @@ impl Chains {
 
 /// True on an x86-64 CPU with AVX2, where a clock's mask of changed signals takes an
 /// instruction for four signals: there the clock masks are faster than scanning signal by
-/// signal (1,688 against 1,858 instructions a traced clock of the bench's stream), elsewhere
-/// slower.
+/// signal (at the encoder's commit, 1,688 against 1,858 instructions a traced clock of the
+/// bench's stream), elsewhere slower.
 fn has_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
     return std::arch::is_x86_feature_detected!("avx2");

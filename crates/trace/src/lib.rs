@@ -1,5 +1,5 @@
-//! Signal traces of the shadelsi chip model: streaming writers for CSV, JSON Lines and VCD, and a
-//! streaming comparator for CSV and JSON Lines traces.
+//! Signal traces of the shadelsi chip model: streaming writers for CSV, JSON Lines, VCD and FST,
+//! and a streaming comparator for CSV and JSON Lines traces.
 //!
 //! Every writer is a [`shadelsi_hw::Probe`]: hand it to [`shadelsi_hw::run`] (or
 //! [`shadelsi_hw::Chip::step_probed`]) and it writes one record per clock to any

@@ -9,7 +9,7 @@
 //! Memory stays bounded: at most [`IN_FLIGHT`] batches (about [`BATCH_BYTES`] of values each,
 //! and their text) are on their way, and the calling thread waits for the worker beyond that.
 //! A trace shorter than one batch, or one whose worker thread cannot be started, is formatted
-//! on the calling thread alone.
+//! on the calling thread alone (and, with the writer on the worker, written by it at the end).
 
 use crate::num::{Dst, Row, PIECE, ROW};
 use crate::ClockRange;

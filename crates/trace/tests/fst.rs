@@ -137,10 +137,25 @@ fn filtered_fst_holds_only_the_selected_signals() {
 
 #[test]
 fn the_sink_stops_at_the_first_write_error() {
-    struct Full(Cursor<Vec<u8>>);
+    // A disk that fills at the header, in a later block, and at the end (the last block, the
+    // end block and the header's patch): each is an error of `finish`, never a panic.
+    let full = full_size();
+    for limit in [200, full / 2, full - 10, full - 1] {
+        sink_on_a_disk_of(limit);
+    }
+}
+
+/// The size of the file of `run` with every signal.
+fn full_size() -> usize {
+    fst(&Window::all()).len()
+}
+
+fn sink_on_a_disk_of(limit: usize) {
+    struct Full(Cursor<Vec<u8>>, usize);
     impl std::io::Write for Full {
         fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
-            if self.0.get_ref().len() + b.len() > 200 {
+            let end = self.0.position() as usize + b.len();
+            if end > self.1 {
                 return Err(std::io::Error::other("disk full"));
             }
             self.0.write(b)
@@ -154,7 +169,11 @@ fn the_sink_stops_at_the_first_write_error() {
             self.0.seek(p)
         }
     }
-    let r = FstSink::for_chip(Full(Cursor::new(Vec::new())), &chip(), &Window::all());
+    let r = FstSink::for_chip(
+        Full(Cursor::new(Vec::new()), limit),
+        &chip(),
+        &Window::all(),
+    );
     let e = match r {
         Err(e) => e.to_string(),
         Ok(mut sink) => {
@@ -165,7 +184,7 @@ fn the_sink_stops_at_the_first_write_error() {
                 .to_string()
         }
     };
-    assert!(e.contains("disk full"), "{e}");
+    assert!(e.contains("disk full"), "a disk of {limit} bytes: {e}");
 }
 
 #[test]
