@@ -172,10 +172,13 @@ pub(crate) fn project(job: &Job, counts: &mut TriangleCounts) -> (ScreenMesh, Dr
                 .flatten()
                 .any(|&i| !inside_frame(out.mesh.positions[i as usize], w_h.0, w_h.1));
             dropped.outside_frame += reaches as usize;
-            let lost = new.iter().flatten().any(|&i| {
-                let p = out.mesh.positions[i as usize];
-                p[0].abs().max(p[1].abs()) > WHOLE_PIXELS
-            });
+            // Only a triangle reaching outside the frame can reach that far: no second walk
+            // over the others.
+            let lost = reaches
+                && new.iter().flatten().any(|&i| {
+                    let p = out.mesh.positions[i as usize];
+                    p[0].abs().max(p[1].abs()) > WHOLE_PIXELS
+                });
             dropped.beyond_precision += lost as usize;
             counts.drawn += fate.drawn;
             counts.flipped += fate.flipped;
